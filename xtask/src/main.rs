@@ -3,7 +3,13 @@
 //! - `package`: zip the model description, the release shared library and
 //!   the generated documentation into `dist/amc_rov_iv.fmu`;
 //! - `docs`: write only the HTML documentation page;
-//! - `header`: generate the C header of the crate's FMI exports with cbindgen.
+//! - `header`: generate the C header of the crate's FMI exports with cbindgen;
+//! - `ssp`: zip a system structure (`SystemStructure.ssd`) and the FMUs it
+//!   names into an SSP 1.0 package (`dist/rov_closed_loop.ssp`).
+//!
+//! The same tasks build the plant (the workspace root crate, its
+//! `modelDescription/` and `resources/`) and the controller (`controller/`,
+//! with `--model-description`, `--resources` and `--package`).
 //!
 //! Default paths are relative to the workspace root (the parent of this
 //! crate's directory), so the tasks work from any current directory; paths
@@ -40,6 +46,12 @@ enum Task {
         /// Where to write the FMU [default: ROOT/dist/MODEL_ID.fmu].
         #[arg(long, value_name = "PATH")]
         out: Option<PathBuf>,
+        /// The model description [default: ROOT/modelDescription/modelDescription.xml].
+        #[arg(long, value_name = "PATH")]
+        model_description: Option<PathBuf>,
+        /// The directory packaged as the FMU's resources/ [default: ROOT/resources].
+        #[arg(long, value_name = "DIR")]
+        resources: Option<PathBuf>,
     },
     /// Write only the HTML documentation page generated from the model description.
     Docs {
@@ -52,9 +64,25 @@ enum Task {
         /// The crate whose exports are read [default: ROOT, the repository root].
         #[arg(long, value_name = "DIR")]
         crate_dir: Option<PathBuf>,
-        /// Where to write the header [default: ROOT/dist/amc_rov_iv.h].
+        /// The crate's package name [default: amc_rov_iv].
+        #[arg(long, value_name = "NAME", default_value = "amc_rov_iv")]
+        package: String,
+        /// Where to write the header [default: ROOT/dist/PACKAGE.h].
         #[arg(long, value_name = "PATH")]
         out: Option<PathBuf>,
+    },
+    /// Write an SSP 1.0 package: the system structure as SystemStructure.ssd
+    /// and each FMU as resources/NAME.fmu.
+    Ssp {
+        /// The system structure definition.
+        #[arg(long, value_name = "PATH")]
+        ssd: PathBuf,
+        /// An FMU to include (repeat for each component).
+        #[arg(long = "fmu", value_name = "PATH", required = true)]
+        fmus: Vec<PathBuf>,
+        /// Where to write the package.
+        #[arg(long, value_name = "PATH")]
+        out: PathBuf,
     },
 }
 
@@ -76,17 +104,31 @@ fn run(task: Task) -> Result<()> {
     let root = repo_root();
     let md_path = root.join("modelDescription").join(MODEL_DESCRIPTION);
     match task {
-        Task::Package { lib, out } => package_fmu(&root, &md_path, lib, out),
+        Task::Package {
+            lib,
+            out,
+            model_description,
+            resources,
+        } => {
+            let md_path = model_description.unwrap_or(md_path);
+            let resources = resources.unwrap_or_else(|| root.join("resources"));
+            package_fmu(&root, &md_path, &resources, lib, out)
+        }
+        Task::Ssp { ssd, fmus, out } => package_ssp(&ssd, &fmus, &out),
         Task::Docs { out } => {
             let out = out.unwrap_or_else(|| root.join("dist/documentation/index.html"));
             let size = docs::write_docs(&md_path, &out)?;
             println!("wrote {} ({size} bytes)", out.display());
             Ok(())
         }
-        Task::Header { crate_dir, out } => {
+        Task::Header {
+            crate_dir,
+            package,
+            out,
+        } => {
             let crate_dir = crate_dir.unwrap_or_else(|| root.clone());
-            let out = out.unwrap_or_else(|| root.join("dist/amc_rov_iv.h"));
-            let text = header::generate(&crate_dir)?;
+            let out = out.unwrap_or_else(|| root.join(format!("dist/{package}.h")));
+            let text = header::generate(&crate_dir, &package, &root.join("target/expand"))?;
             write_file(&out, text.as_bytes())?;
             println!(
                 "wrote {} ({} bytes, {} functions) from {}",
@@ -141,6 +183,7 @@ fn resource_entries(dir: &Path) -> Result<Vec<package::Entry>> {
 fn package_fmu(
     root: &Path,
     md_path: &Path,
+    resources: &Path,
     lib: Option<PathBuf>,
     out: Option<PathBuf>,
 ) -> Result<()> {
@@ -205,7 +248,7 @@ fn package_fmu(
             executable: false,
         },
     ];
-    entries.extend(resource_entries(&root.join("resources"))?);
+    entries.extend(resource_entries(resources)?);
     let zip = package::build_zip(&entries)?;
     let out = out.unwrap_or_else(|| root.join(format!("dist/{id}.fmu")));
     write_file(&out, &zip)?;
@@ -214,6 +257,49 @@ fn package_fmu(
     let mut listed: Vec<&package::Entry> = entries.iter().collect();
     listed.sort_by(|a, b| a.path.cmp(&b.path));
     for entry in listed {
+        println!("  {:<40} {:>10} bytes", entry.path, entry.data.len());
+    }
+    Ok(())
+}
+
+/// The `ssp` task: `SystemStructure.ssd` at the root, each FMU under
+/// `resources/` by its file name (where the `.ssd`'s `source` attributes
+/// point). Refuses an FMU that the `.ssd` does not name, so the package
+/// and its system structure cannot disagree.
+fn package_ssp(ssd: &Path, fmus: &[PathBuf], out: &Path) -> Result<()> {
+    let ssd_bytes = std::fs::read(ssd)
+        .context(|| format!("cannot read the system structure {}", ssd.display()))?;
+    let mut entries = vec![package::Entry {
+        path: "SystemStructure.ssd".to_owned(),
+        data: ssd_bytes.clone(),
+        executable: false,
+    }];
+    for fmu in fmus {
+        let name = fmu
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .ok_or_else(|| TaskError::msg(format!("{} has no file name", fmu.display())))?;
+        let source = format!("resources/{name}");
+        if !contains(&ssd_bytes, format!("source=\"{source}\"").as_bytes()) {
+            return Err(TaskError::msg(format!(
+                "{} names no component with source=\"{source}\": add it to the system \
+                 structure or drop --fmu {}",
+                ssd.display(),
+                fmu.display()
+            )));
+        }
+        let data = std::fs::read(fmu)
+            .context(|| format!("cannot read {} (build it first: `make fmu`)", fmu.display()))?;
+        entries.push(package::Entry {
+            path: source,
+            data,
+            executable: false,
+        });
+    }
+    let zip = package::build_zip(&entries)?;
+    write_file(out, &zip)?;
+    println!("wrote {} ({} bytes)", out.display(), zip.len());
+    for entry in &entries {
         println!("  {:<40} {:>10} bytes", entry.path, entry.data.len());
     }
     Ok(())

@@ -1,6 +1,8 @@
-//! The exported C functions of the FMI 2.0 Co-Simulation API.
+//! The C-facing functions of the FMI 2.0 Co-Simulation API, generic over
+//! the [`Model`]; [`crate::export_fmi2!`] gives each its `#[no_mangle]
+//! extern "C"` name in the model's library.
 //!
-//! Each export (1) refuses a NULL instance with `fmi2Error`, (2) runs its body
+//! Each function (1) refuses a NULL instance with `fmi2Error`, (2) runs its body
 //! under `catch_unwind`, so no panic crosses into the importer, (3) checks
 //! the calling sequence, (4) turns pointers into slices after checking them
 //! against NULL, and (5) hands over to the safe [`Instance`] methods.
@@ -9,9 +11,9 @@
 use super::instance::Instance;
 use super::logger::Logger;
 use super::machine::Call;
+use super::model::Model;
 use super::types::*;
 use super::uri::resource_directory;
-use crate::variables::{GUID, MODEL_IDENTIFIER};
 use std::ffi::CStr;
 use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -24,13 +26,13 @@ use fmi2Status::{fmi2Discard, fmi2Error, fmi2OK};
 /// # Safety
 /// `c` must be NULL or a pointer returned by [`fmi2Instantiate`] and not yet
 /// freed, used by one thread at a time (the FMI contract).
-unsafe fn entry(
+unsafe fn entry<M: Model>(
     c: fmi2Component,
     call: Call,
     args: impl FnOnce() -> String,
-    body: impl FnOnce(&mut Instance) -> fmi2Status,
+    body: impl FnOnce(&mut Instance<M>) -> fmi2Status,
 ) -> fmi2Status {
-    let ptr = c.cast::<Instance>();
+    let ptr = c.cast::<Instance<M>>();
     // SAFETY: by this function's contract `ptr` is NULL or a live instance
     // that no other thread uses during the call.
     let Some(inst) = (unsafe { ptr.as_mut() }) else {
@@ -67,8 +69,8 @@ unsafe fn entry(
 /// # Safety
 /// A non-NULL `ptr` must point to at least `n` valid elements that stay
 /// valid and unaliased by writes for the lifetime `'a`.
-unsafe fn array<'a, T>(
-    inst: &Instance,
+unsafe fn array<'a, T, M: Model>(
+    inst: &Instance<M>,
     call: Call,
     what: &str,
     ptr: *const T,
@@ -93,8 +95,8 @@ unsafe fn array<'a, T>(
 /// # Safety
 /// A non-NULL `ptr` must point to at least `n` writable elements, not
 /// otherwise accessed during `'a`.
-unsafe fn array_mut<'a, T>(
-    inst: &Instance,
+unsafe fn array_mut<'a, T, M: Model>(
+    inst: &Instance<M>,
     call: Call,
     what: &str,
     ptr: *mut T,
@@ -128,14 +130,12 @@ unsafe fn c_str<'a>(s: fmi2String) -> Option<std::borrow::Cow<'a, str>> {
 }
 
 /// Returns `"default"`: the standard's type set.
-#[no_mangle]
-pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+pub fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
 /// Returns `"2.0"`.
-#[no_mangle]
-pub extern "C" fn fmi2GetVersion() -> *const c_char {
+pub fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
@@ -143,14 +143,13 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 ///
 /// # Safety
 /// FMI 2.0 contract: `categories` holds `nCategories` valid strings.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetDebugLogging(
+pub unsafe fn fmi2SetDebugLogging<M: Model>(
     c: fmi2Component,
     loggingOn: fmi2Boolean,
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         let call = Call::SetDebugLogging;
         // SAFETY: the importer promises `nCategories` entries.
         let raw = match unsafe { array(inst, call, "categories", categories, nCategories) } {
@@ -169,7 +168,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
         inst.set_debug_logging(loggingOn != FMI2_FALSE, &names)
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::SetDebugLogging, String::new, body) }
+    unsafe { entry::<M>(c, Call::SetDebugLogging, String::new, body) }
 }
 
 /// Logs through the importer's logger before an instance exists.
@@ -188,8 +187,7 @@ unsafe fn log_without_instance(functions: *const fmi2CallbackFunctions, name: &s
 /// # Safety
 /// FMI 2.0 contract: the strings are NULL or NUL-terminated, `functions` is
 /// NULL or points to valid callbacks that outlive the instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Instantiate(
+pub unsafe fn fmi2Instantiate<M: Model>(
     instanceName: fmi2String,
     fmuType: fmi2Type,
     fmuGUID: fmi2String,
@@ -221,16 +219,18 @@ pub unsafe extern "C" fn fmi2Instantiate(
         }
         if fmuType != FMI2_CO_SIMULATION {
             return fail(format!(
-                "fmuType = {fmuType}: {MODEL_IDENTIFIER} supports only Co-Simulation (fmi2CoSimulation = 1)"
+                "fmuType = {fmuType}: {} supports only Co-Simulation (fmi2CoSimulation = 1)",
+                M::MODEL_IDENTIFIER
             ));
         }
         // SAFETY: NULL or NUL-terminated by the FMI contract.
         match unsafe { c_str(fmuGUID) } {
-            Some(g) if g == GUID => {}
+            Some(g) if g == M::GUID => {}
             other => {
                 return fail(format!(
-                    "fmuGUID {:?} does not match this FMU's GUID {GUID}: the binary and modelDescription.xml come from different builds",
-                    other.as_deref().unwrap_or("NULL")
+                    "fmuGUID {:?} does not match this FMU's GUID {}: the binary and modelDescription.xml come from different builds",
+                    other.as_deref().unwrap_or("NULL"),
+                    M::GUID
                 ))
             }
         }
@@ -248,7 +248,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 }
             },
         };
-        let inst = Instance::new(
+        let inst = Instance::<M>::new(
             &name,
             f.logger,
             f.componentEnvironment,
@@ -258,7 +258,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if let Some(why) = warning {
             inst.logger().log(
                 fmi2Status::fmi2Warning,
-                &format!("fmi2Instantiate: {why}; a relative parameter_file cannot be found"),
+                &format!("fmi2Instantiate: {why}; files named relative to the FMU's resources cannot be found"),
             );
         }
         Some(Box::into_raw(Box::new(inst)).cast())
@@ -270,22 +270,20 @@ pub unsafe extern "C" fn fmi2Instantiate(
 ///
 /// # Safety
 /// `c` must be NULL or a live instance, not used afterwards.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+pub unsafe fn fmi2FreeInstance<M: Model>(c: fmi2Component) {
     if !c.is_null() {
         // SAFETY: `c` came from Box::into_raw in fmi2Instantiate and is freed
         // once, by the FMI contract.
-        let inst = unsafe { Box::from_raw(c.cast::<Instance>()) };
+        let inst = unsafe { Box::from_raw(c.cast::<Instance<M>>()) };
         let _ = catch_unwind(AssertUnwindSafe(move || drop(inst)));
     }
 }
 
-/// Sets start and stop time (the tolerance is not used: fixed-step RK4).
+/// Sets start and stop time and the tolerance (for models that use one).
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetupExperiment(
+pub unsafe fn fmi2SetupExperiment<M: Model>(
     c: fmi2Component,
     toleranceDefined: fmi2Boolean,
     tolerance: fmi2Real,
@@ -296,7 +294,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     let args = || {
         format!("toleranceDefined={toleranceDefined}, tolerance={tolerance}, startTime={startTime}, stopTimeDefined={stopTimeDefined}, stopTime={stopTime}")
     };
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         inst.setup_experiment(
             (toleranceDefined != FMI2_FALSE).then_some(tolerance),
             startTime,
@@ -304,22 +302,21 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
         )
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::SetupExperiment, args, body) }
+    unsafe { entry::<M>(c, Call::SetupExperiment, args, body) }
 }
 
 /// Enters initialization mode.
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2EnterInitializationMode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is passed on under the FMI contract.
     unsafe {
         entry(
             c,
             Call::EnterInitializationMode,
             String::new,
-            Instance::enter_initialization_mode,
+            Instance::<M>::enter_initialization_mode,
         )
     }
 }
@@ -328,15 +325,14 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2ExitInitializationMode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is passed on under the FMI contract.
     unsafe {
         entry(
             c,
             Call::ExitInitializationMode,
             String::new,
-            Instance::exit_initialization_mode,
+            Instance::<M>::exit_initialization_mode,
         )
     }
 }
@@ -345,28 +341,25 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2Terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::Terminate, String::new, Instance::terminate) }
+    unsafe { entry::<M>(c, Call::Terminate, String::new, Instance::<M>::terminate) }
 }
 
 /// Returns to the instantiated state with all start values.
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2Reset<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::Reset, String::new, Instance::reset) }
+    unsafe { entry::<M>(c, Call::Reset, String::new, Instance::<M>::reset) }
 }
 
 /// Reads Real variables.
 ///
 /// # Safety
 /// FMI 2.0 contract: `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(
+pub unsafe fn fmi2GetReal<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -380,7 +373,7 @@ pub unsafe extern "C" fn fmi2GetReal(
             vr,
             nvr,
             value,
-            |i: &mut Instance, r: &[u32], v: &mut [f64]| i.get_real(r, v),
+            |i: &mut Instance<M>, r: &[u32], v: &mut [f64]| i.get_real(r, v),
         )
     }
 }
@@ -389,30 +382,29 @@ pub unsafe extern "C" fn fmi2GetReal(
 ///
 /// # Safety
 /// FMI 2.0 contract: `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(
+pub unsafe fn fmi2SetReal<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
     // SAFETY: arguments passed on under the FMI contract.
-    unsafe { set_values(c, Call::SetReal, vr, nvr, value, Instance::set_real) }
+    unsafe { set_values(c, Call::SetReal, vr, nvr, value, Instance::<M>::set_real) }
 }
 
 /// Shared body of the typed getters: checks both arrays, then reads.
 ///
 /// # Safety
 /// FMI 2.0 contract: `vr` and `value` hold `nvr` elements; `c` as for [`entry`].
-unsafe fn get_values<T>(
+unsafe fn get_values<T, M: Model>(
     c: fmi2Component,
     call: Call,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut T,
-    read: impl FnOnce(&mut Instance, &[u32], &mut [T]) -> fmi2Status,
+    read: impl FnOnce(&mut Instance<M>, &[u32], &mut [T]) -> fmi2Status,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         // SAFETY: the importer promises `nvr` elements in each array.
         let arrays = unsafe {
             array(inst, call, "vr", vr, nvr)
@@ -431,15 +423,15 @@ unsafe fn get_values<T>(
 ///
 /// # Safety
 /// FMI 2.0 contract: `vr` and `value` hold `nvr` elements; `c` as for [`entry`].
-unsafe fn set_values<T>(
+unsafe fn set_values<T, M: Model>(
     c: fmi2Component,
     call: Call,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const T,
-    write: impl FnOnce(&mut Instance, &[u32], &[T]) -> fmi2Status,
+    write: impl FnOnce(&mut Instance<M>, &[u32], &[T]) -> fmi2Status,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         // SAFETY: the importer promises `nvr` elements in each array.
         let arrays = unsafe {
             array(inst, call, "vr", vr, nvr)
@@ -454,22 +446,21 @@ unsafe fn set_values<T>(
     unsafe { entry(c, call, String::new, body) }
 }
 
-/// Shared body of the Boolean getter and setter: this model has no
+/// Shared body of the Boolean getter and setter: the models have no
 /// Boolean variables.
 ///
 /// # Safety
 /// FMI 2.0 contract: `vr` holds `nvr` elements.
-unsafe fn no_variables(
+unsafe fn no_booleans<M: Model>(
     c: fmi2Component,
     call: Call,
     vr: *const fmi2ValueReference,
     nvr: usize,
-    kind: &'static str,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         // SAFETY: the importer promises `nvr` elements.
         match unsafe { array(inst, call, "vr", vr, nvr) } {
-            Ok(vrs) => inst.no_variables_of_type(call, vrs, kind),
+            Ok(vrs) => inst.no_boolean_variables(call, vrs),
             Err(status) => status,
         }
     };
@@ -481,8 +472,7 @@ unsafe fn no_variables(
 ///
 /// # Safety
 /// FMI 2.0 contract: `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(
+pub unsafe fn fmi2GetInteger<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -496,7 +486,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
             vr,
             nvr,
             value,
-            |i: &mut Instance, r: &[u32], v: &mut [i32]| i.get_integer(r, v),
+            |i: &mut Instance<M>, r: &[u32], v: &mut [i32]| i.get_integer(r, v),
         )
     }
 }
@@ -505,8 +495,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
 ///
 /// # Safety
 /// FMI 2.0 contract: `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(
+pub unsafe fn fmi2GetBoolean<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -514,7 +503,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 ) -> fmi2Status {
     let _ = value;
     // SAFETY: arguments passed on under the FMI contract.
-    unsafe { no_variables(c, Call::GetBoolean, vr, nvr, "Boolean") }
+    unsafe { no_booleans::<M>(c, Call::GetBoolean, vr, nvr) }
 }
 
 /// Reads String variables (`parameter_file`); the strings stay valid until
@@ -522,23 +511,22 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 ///
 /// # Safety
 /// FMI 2.0 contract: `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(
+pub unsafe fn fmi2GetString<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    let read = |inst: &mut Instance, vrs: &[u32], out: &mut [fmi2String]| match inst.get_string(vrs)
-    {
-        Ok(strings) => {
-            for (slot, s) in out.iter_mut().zip(strings) {
-                *slot = s.as_ptr();
+    let read =
+        |inst: &mut Instance<M>, vrs: &[u32], out: &mut [fmi2String]| match inst.get_string(vrs) {
+            Ok(strings) => {
+                for (slot, s) in out.iter_mut().zip(strings) {
+                    *slot = s.as_ptr();
+                }
+                fmi2OK
             }
-            fmi2OK
-        }
-        Err(status) => status,
-    };
+            Err(status) => status,
+        };
     // SAFETY: arguments passed on under the FMI contract.
     unsafe { get_values(c, Call::GetString, vr, nvr, value, read) }
 }
@@ -547,23 +535,30 @@ pub unsafe extern "C" fn fmi2GetString(
 ///
 /// # Safety
 /// FMI 2.0 contract: `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(
+pub unsafe fn fmi2SetInteger<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
     // SAFETY: arguments passed on under the FMI contract.
-    unsafe { set_values(c, Call::SetInteger, vr, nvr, value, Instance::set_integer) }
+    unsafe {
+        set_values(
+            c,
+            Call::SetInteger,
+            vr,
+            nvr,
+            value,
+            Instance::<M>::set_integer,
+        )
+    }
 }
 
 /// Writes Boolean variables (there are none).
 ///
 /// # Safety
 /// FMI 2.0 contract: `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(
+pub unsafe fn fmi2SetBoolean<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -571,7 +566,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 ) -> fmi2Status {
     let _ = value;
     // SAFETY: arguments passed on under the FMI contract.
-    unsafe { no_variables(c, Call::SetBoolean, vr, nvr, "Boolean") }
+    unsafe { no_booleans::<M>(c, Call::SetBoolean, vr, nvr) }
 }
 
 /// Writes String variables (`parameter_file`, before initialization).
@@ -579,14 +574,13 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 /// # Safety
 /// FMI 2.0 contract: `vr` and `value` hold `nvr` elements, each NULL or a
 /// NUL-terminated string.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(
+pub unsafe fn fmi2SetString<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    let write = |inst: &mut Instance, vrs: &[u32], values: &[fmi2String]| {
+    let write = |inst: &mut Instance<M>, vrs: &[u32], values: &[fmi2String]| {
         // SAFETY: each entry is NULL or a string by the FMI contract.
         let owned: Vec<Option<String>> = values
             .iter()
@@ -602,12 +596,11 @@ pub unsafe extern "C" fn fmi2SetString(
 ///
 /// # Safety
 /// FMI 2.0 contract: `FMUstate` is NULL or valid for reading and writing.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(
+pub unsafe fn fmi2GetFMUstate<M: Model>(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         // SAFETY: NULL or valid for reads and writes by the FMI contract.
         let Some(slot) = (unsafe { FMUstate.as_mut() }) else {
             return inst.refuse(Call::GetFMUstate, "FMUstate is NULL");
@@ -622,7 +615,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
         }
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::GetFMUstate, String::new, body) }
+    unsafe { entry::<M>(c, Call::GetFMUstate, String::new, body) }
 }
 
 /// Restores a state saved by this instance.
@@ -630,9 +623,8 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 /// # Safety
 /// FMI 2.0 contract for `c`; `FMUstate` is only compared, never dereferenced
 /// unless this instance made it.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+pub unsafe fn fmi2SetFMUstate<M: Model>(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
         if FMUstate.is_null() {
             inst.refuse(Call::SetFMUstate, "FMUstate is NULL")
         } else {
@@ -640,19 +632,18 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
         }
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::SetFMUstate, String::new, body) }
+    unsafe { entry::<M>(c, Call::SetFMUstate, String::new, body) }
 }
 
 /// Frees a saved state and sets `*FMUstate` to NULL; NULL is ignored.
 ///
 /// # Safety
 /// FMI 2.0 contract: `FMUstate` is NULL or valid for reading and writing.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(
+pub unsafe fn fmi2FreeFMUstate<M: Model>(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         // SAFETY: NULL or valid for reads and writes by the FMI contract.
         match unsafe { FMUstate.as_mut() } {
             None => fmi2OK,
@@ -667,20 +658,19 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
         }
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::FreeFMUstate, String::new, body) }
+    unsafe { entry::<M>(c, Call::FreeFMUstate, String::new, body) }
 }
 
 /// Size in bytes of a serialized state.
 ///
 /// # Safety
 /// FMI 2.0 contract: `size` is NULL or writable.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         // SAFETY: NULL or writable by the FMI contract.
         let Some(out) = (unsafe { size.as_mut() }) else {
             return inst.refuse(Call::SerializedFMUstateSize, "size is NULL");
@@ -694,21 +684,20 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
         }
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::SerializedFMUstateSize, String::new, body) }
+    unsafe { entry::<M>(c, Call::SerializedFMUstateSize, String::new, body) }
 }
 
 /// Writes a saved state into the importer's buffer of `size` bytes.
 ///
 /// # Safety
 /// FMI 2.0 contract: `serializedState` holds `size` writable bytes.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
+pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         let call = Call::SerializeFMUstate;
         if serializedState.is_null() {
             return inst.refuse(call, "serializedState is NULL");
@@ -728,7 +717,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
         }
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::SerializeFMUstate, String::new, body) }
+    unsafe { entry::<M>(c, Call::SerializeFMUstate, String::new, body) }
 }
 
 /// Makes a state from serialized bytes (checked completely first).
@@ -736,14 +725,13 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 /// # Safety
 /// FMI 2.0 contract: `serializedState` holds `size` bytes; `FMUstate` is
 /// NULL or valid for reading and writing.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
     c: fmi2Component,
     serializedState: *const fmi2Byte,
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         let call = Call::DeSerializeFMUstate;
         // SAFETY: NULL or valid for reads and writes by the FMI contract.
         let Some(slot) = (unsafe { FMUstate.as_mut() }) else {
@@ -775,15 +763,14 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
         }
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::DeSerializeFMUstate, String::new, body) }
+    unsafe { entry::<M>(c, Call::DeSerializeFMUstate, String::new, body) }
 }
 
 /// Not provided (`providesDirectionalDerivative="false"`).
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`; the arrays are not touched.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+pub unsafe fn fmi2GetDirectionalDerivative<M: Model>(
     c: fmi2Component,
     vUnknown_ref: *const fmi2ValueReference,
     nUnknown: usize,
@@ -800,22 +787,21 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
         dvKnown,
         dvUnknown,
     );
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         inst.refuse(
             Call::GetDirectionalDerivative,
             "not provided (providesDirectionalDerivative=\"false\")",
         )
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::GetDirectionalDerivative, String::new, body) }
+    unsafe { entry::<M>(c, Call::GetDirectionalDerivative, String::new, body) }
 }
 
 /// Not supported (`canInterpolateInputs="false"`).
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`; the arrays are not touched.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+pub unsafe fn fmi2SetRealInputDerivatives<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -823,22 +809,21 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     value: *const fmi2Real,
 ) -> fmi2Status {
     let _ = (vr, nvr, order, value);
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         inst.refuse(
             Call::SetRealInputDerivatives,
             "not supported (canInterpolateInputs=\"false\"): inputs are held constant over a step",
         )
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::SetRealInputDerivatives, String::new, body) }
+    unsafe { entry::<M>(c, Call::SetRealInputDerivatives, String::new, body) }
 }
 
 /// Not supported (`maxOutputDerivativeOrder="0"`).
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`; the arrays are not touched.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+pub unsafe fn fmi2GetRealOutputDerivatives<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -846,22 +831,21 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     let _ = (vr, nvr, order, value);
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         inst.refuse(
             Call::GetRealOutputDerivatives,
             "not supported (maxOutputDerivativeOrder=\"0\")",
         )
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::GetRealOutputDerivatives, String::new, body) }
+    unsafe { entry::<M>(c, Call::GetRealOutputDerivatives, String::new, body) }
 }
 
 /// Advances the simulation by one communication step.
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2DoStep(
+pub unsafe fn fmi2DoStep<M: Model>(
     c: fmi2Component,
     currentCommunicationPoint: fmi2Real,
     communicationStepSize: fmi2Real,
@@ -872,7 +856,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     };
     // SAFETY: `c` is passed on under the FMI contract.
     unsafe {
-        entry(c, Call::DoStep, args, |inst| {
+        entry::<M>(c, Call::DoStep, args, |inst| {
             inst.do_step(currentCommunicationPoint, communicationStepSize)
         })
     }
@@ -882,18 +866,16 @@ pub unsafe extern "C" fn fmi2DoStep(
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2CancelStep<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::CancelStep, String::new, |_| fmi2Error) }
+    unsafe { entry::<M>(c, Call::CancelStep, String::new, |_| fmi2Error) }
 }
 
 /// No asynchronous status to report (`fmi2Discard`).
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`; `value` is not touched.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(
+pub unsafe fn fmi2GetStatus<M: Model>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Status,
@@ -901,7 +883,7 @@ pub unsafe extern "C" fn fmi2GetStatus(
     let _ = (s, value);
     // SAFETY: `c` is passed on under the FMI contract.
     unsafe {
-        entry(c, Call::GetStatus, String::new, |inst| {
+        entry::<M>(c, Call::GetStatus, String::new, |inst| {
             inst.no_status(Call::GetStatus)
         })
     }
@@ -911,13 +893,12 @@ pub unsafe extern "C" fn fmi2GetStatus(
 ///
 /// # Safety
 /// FMI 2.0 contract: `value` is NULL or writable.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(
+pub unsafe fn fmi2GetRealStatus<M: Model>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         // SAFETY: NULL or writable by the FMI contract.
         let Some(out) = (unsafe { value.as_mut() }) else {
             inst.log(Call::GetRealStatus, fmi2Discard, "value is NULL");
@@ -932,15 +913,14 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
         }
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::GetRealStatus, String::new, body) }
+    unsafe { entry::<M>(c, Call::GetRealStatus, String::new, body) }
 }
 
 /// No Integer status (`fmi2Discard`).
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`; `value` is not touched.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(
+pub unsafe fn fmi2GetIntegerStatus<M: Model>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Integer,
@@ -948,7 +928,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     let _ = (s, value);
     // SAFETY: `c` is passed on under the FMI contract.
     unsafe {
-        entry(c, Call::GetIntegerStatus, String::new, |inst| {
+        entry::<M>(c, Call::GetIntegerStatus, String::new, |inst| {
             inst.no_status(Call::GetIntegerStatus)
         })
     }
@@ -958,13 +938,12 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
 ///
 /// # Safety
 /// FMI 2.0 contract: `value` is NULL or writable.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(
+pub unsafe fn fmi2GetBooleanStatus<M: Model>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance| {
+    let body = |inst: &mut Instance<M>| {
         // SAFETY: NULL or writable by the FMI contract.
         let Some(out) = (unsafe { value.as_mut() }) else {
             inst.log(Call::GetBooleanStatus, fmi2Discard, "value is NULL");
@@ -979,15 +958,14 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
         }
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry(c, Call::GetBooleanStatus, String::new, body) }
+    unsafe { entry::<M>(c, Call::GetBooleanStatus, String::new, body) }
 }
 
 /// No String status (`fmi2Discard`).
 ///
 /// # Safety
 /// FMI 2.0 contract for `c`; `value` is not touched.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(
+pub unsafe fn fmi2GetStringStatus<M: Model>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2String,
@@ -995,7 +973,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     let _ = (s, value);
     // SAFETY: `c` is passed on under the FMI contract.
     unsafe {
-        entry(c, Call::GetStringStatus, String::new, |inst| {
+        entry::<M>(c, Call::GetStringStatus, String::new, |inst| {
             inst.no_status(Call::GetStringStatus)
         })
     }

@@ -6,7 +6,6 @@
 //! (`logCalls`) only with logging on and the category enabled.
 
 use super::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
-use crate::variables::LOG_CATEGORIES;
 use std::ffi::{CStr, CString};
 
 /// A log category of `<LogCategories>`.
@@ -40,7 +39,7 @@ impl Category {
     }
 
     /// The category's name as declared in the model description.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Category::Warning => "logStatusWarning",
             Category::Error => "logStatusError",
@@ -74,8 +73,14 @@ impl Category {
     }
 }
 
-// The model description and this enum must name the same categories.
-const _: () = assert!(LOG_CATEGORIES.len() == Category::ALL.len());
+/// The names of the log categories, in the order every model description
+/// of this workspace declares them in `<LogCategories>`.
+pub const LOG_CATEGORIES: [&str; 4] = [
+    Category::Warning.name(),
+    Category::Error.name(),
+    Category::Fatal.name(),
+    Category::Calls.name(),
+];
 
 /// The logger of one instance.
 #[derive(Debug)]

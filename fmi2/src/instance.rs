@@ -1,6 +1,6 @@
 //! One FMU instance: the FMI 2.0 semantics of every call, in safe Rust.
 //!
-//! The C exports (`exports.rs`) turn pointers into slices and references and
+//! The C exports ([`crate::ffi`]) turn pointers into slices and references and
 //! call these methods; everything here is checked Rust.
 //!
 //! Policy on errors (see the README's "Errors" section):
@@ -14,12 +14,9 @@
 
 use super::logger::{Category, Logger};
 use super::machine::{Call, MachineState};
-use super::serialize::{self, SavedState, SERIALIZED_SIZE};
+use super::model::{Access, Model, StepFailure, VarType, Variable};
+use super::serialize::{self, SavedState};
 use super::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
-use crate::physics::integrator::{SubstepError, MAX_SUBSTEPS};
-use crate::physics::vehicle::StepError;
-use crate::plant::{Plant, SetError, DEFAULT_TOLERANCE};
-use crate::variables::{IntParam, RealVar, StrParam};
 use std::collections::HashMap;
 use std::ffi::CString;
 use std::path::PathBuf;
@@ -32,20 +29,20 @@ const TIME_SLACK_OF_STEP: f64 = 1e-3;
 /// Absolute part, in units of the rounding error of the time itself.
 const TIME_SLACK_ULPS: f64 = 64.0;
 
-/// An FMU instance.
+/// An FMU instance of model `M`.
 #[derive(Debug)]
-pub struct Instance {
+pub struct Instance<M: Model> {
     logger: Logger,
     state: MachineState,
-    plant: Plant,
+    model: M,
     stop_time: Option<f64>,
     resources: Option<PathBuf>,
     /// Strings handed out by `fmi2GetString`, valid until its next call.
     strings: Vec<CString>,
-    saved: HashMap<usize, Box<SavedState>>,
+    saved: HashMap<usize, Box<SavedState<M::Snapshot>>>,
 }
 
-impl Instance {
+impl<M: Model> Instance<M> {
     /// A new instance in state `Instantiated`.
     pub fn new(
         name: &str,
@@ -53,11 +50,11 @@ impl Instance {
         environment: fmi2ComponentEnvironment,
         logging_on: bool,
         resources: Option<PathBuf>,
-    ) -> Instance {
+    ) -> Instance<M> {
         Instance {
             logger: Logger::new(callback, environment, name, logging_on),
             state: MachineState::Instantiated,
-            plant: Plant::new(),
+            model: M::new(),
             stop_time: None,
             resources,
             strings: Vec::new(),
@@ -121,8 +118,8 @@ impl Instance {
         }
     }
 
-    /// `fmi2SetupExperiment`; the tolerance is used by the adaptive solver
-    /// (`solver = 2`).
+    /// `fmi2SetupExperiment`: checks the times and the tolerance and hands
+    /// them to the model.
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
@@ -149,9 +146,7 @@ impl Instance {
                 );
             }
         }
-        self.plant.set_time(start);
-        self.plant
-            .set_tolerance(tolerance.unwrap_or(DEFAULT_TOLERANCE));
+        self.model.setup_experiment(start, tolerance);
         self.stop_time = stop;
         fmi2OK
     }
@@ -166,7 +161,7 @@ impl Instance {
     /// initial state; invalid parameters are refused (the instance stays in
     /// initialization mode so they can be corrected).
     pub fn exit_initialization_mode(&mut self) -> fmi2Status {
-        match self.plant.initialize(self.resources.as_deref()) {
+        match self.model.initialize(self.resources.as_deref()) {
             Ok(warnings) => {
                 self.state = MachineState::StepComplete;
                 self.finish(Call::ExitInitializationMode, &warnings)
@@ -184,181 +179,93 @@ impl Instance {
     /// `fmi2Reset`: back to `Instantiated` with every start value restored.
     /// Saved FMU states stay valid.
     pub fn reset(&mut self) -> fmi2Status {
-        self.plant = Plant::new();
+        self.model = M::new();
         self.stop_time = None;
         self.state = MachineState::Instantiated;
         fmi2OK
     }
 
-    fn lookup(&self, call: Call, vr: u32) -> Result<RealVar, fmi2Status> {
-        RealVar::from_value_reference(vr).ok_or_else(|| {
+    /// The variable of type `kind` behind `vr`, or a logged refusal.
+    fn lookup(&self, call: Call, kind: VarType, vr: u32) -> Result<Variable, fmi2Status> {
+        M::variable(kind, vr).ok_or_else(|| {
             self.refuse(
                 call,
-                &format!("unknown value reference {vr} (no Real variable has it)"),
+                &format!(
+                    "unknown value reference {vr} (no {} variable has it)",
+                    kind.name()
+                ),
             )
         })
     }
 
-    /// `fmi2GetReal`: all value references are checked before anything is written.
-    pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> fmi2Status {
+    /// Checks every value reference of a call before anything is done.
+    fn lookup_all(&self, call: Call, kind: VarType, vrs: &[u32]) -> Result<(), fmi2Status> {
         for &vr in vrs {
-            if let Err(status) = self.lookup(Call::GetReal, vr) {
-                return status;
-            }
+            self.lookup(call, kind, vr)?;
         }
-        for (slot, &vr) in values.iter_mut().zip(vrs) {
-            if let Some(var) = RealVar::from_value_reference(vr) {
-                *slot = self.plant.get(var);
-            }
-        }
-        fmi2OK
-    }
-
-    fn lookup_int(&self, call: Call, vr: u32) -> Result<IntParam, fmi2Status> {
-        IntParam::from_value_reference(vr).ok_or_else(|| {
-            self.refuse(
-                call,
-                &format!("unknown value reference {vr} (no Integer variable has it)"),
-            )
-        })
-    }
-
-    /// `fmi2GetInteger`.
-    pub fn get_integer(&self, vrs: &[u32], values: &mut [i32]) -> fmi2Status {
-        for &vr in vrs {
-            if let Err(status) = self.lookup_int(Call::GetInteger, vr) {
-                return status;
-            }
-        }
-        for (slot, &vr) in values.iter_mut().zip(vrs) {
-            if let Some(p) = IntParam::from_value_reference(vr) {
-                *slot = self.plant.get_int(p);
-            }
-        }
-        fmi2OK
-    }
-
-    /// `fmi2SetInteger`: the Integer parameters are fixed, so only before
-    /// initialization; checked at `fmi2ExitInitializationMode`.
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> fmi2Status {
-        let call = Call::SetInteger;
-        for &vr in vrs {
-            let p = match self.lookup_int(call, vr) {
-                Ok(p) => p,
-                Err(status) => return status,
-            };
-            if self.state.is_initialized() && !p.is_tunable() {
-                return self.refuse(
-                    call,
-                    &format!(
-                        "parameter {} is fixed and cannot be set after initialization",
-                        p.name()
-                    ),
-                );
-            }
-        }
-        for (&vr, &value) in vrs.iter().zip(values) {
-            if let Some(p) = IntParam::from_value_reference(vr) {
-                self.plant.set_int(p, value);
-            }
-        }
-        fmi2OK
-    }
-
-    fn lookup_str(&self, call: Call, vr: u32) -> Result<StrParam, fmi2Status> {
-        StrParam::from_value_reference(vr).ok_or_else(|| {
-            self.refuse(
-                call,
-                &format!("unknown value reference {vr} (no String variable has it)"),
-            )
-        })
-    }
-
-    /// `fmi2GetString`: the returned strings stay valid until the next call.
-    pub fn get_string(&mut self, vrs: &[u32]) -> Result<&[CString], fmi2Status> {
-        let mut strings = Vec::with_capacity(vrs.len());
-        for &vr in vrs {
-            let value = match self.lookup_str(Call::GetString, vr)? {
-                StrParam::parameter_file => self.plant.parameter_file(),
-            };
-            strings.push(CString::new(value.replace('\0', "")).unwrap_or_default());
-        }
-        self.strings = strings;
-        Ok(&self.strings)
-    }
-
-    /// `fmi2SetString`: `parameter_file` is fixed, so only before
-    /// initialization; the file is read at `fmi2ExitInitializationMode`.
-    pub fn set_string(&mut self, vrs: &[u32], values: &[Option<String>]) -> fmi2Status {
-        let call = Call::SetString;
-        for (&vr, value) in vrs.iter().zip(values) {
-            let p = match self.lookup_str(call, vr) {
-                Ok(p) => p,
-                Err(status) => return status,
-            };
-            if self.state.is_initialized() {
-                return self.refuse(
-                    call,
-                    &format!(
-                        "parameter {} is fixed and cannot be set after initialization",
-                        p.name()
-                    ),
-                );
-            }
-            if value.is_none() {
-                return self.refuse(call, &format!("the value for {} is NULL", p.name()));
-            }
-        }
-        for (&vr, value) in vrs.iter().zip(values) {
-            if let (Some(StrParam::parameter_file), Some(v)) =
-                (StrParam::from_value_reference(vr), value)
-            {
-                self.plant.set_parameter_file(v);
-            }
-        }
-        fmi2OK
-    }
-
-    /// Refuses any value reference for a type this model has no variables of.
-    pub fn no_variables_of_type(&self, call: Call, vrs: &[u32], kind: &str) -> fmi2Status {
-        match vrs.first() {
-            None => fmi2OK,
-            Some(vr) => self.refuse(
-                call,
-                &format!("value reference {vr} is not a {kind} variable (this model has no {kind} variables: its variables are Real, plus the Integer `solver` and the String `parameter_file`)"),
-            ),
-        }
+        Ok(())
     }
 
     /// Whether `var` may be set in the current state, per the FMI 2.0 rules
     /// for its causality, variability and initial attribute.
-    fn check_settable(&self, var: RealVar) -> Result<(), String> {
-        if !self.state.is_initialized() {
-            return Ok(());
-        }
-        match var {
-            RealVar::Input(_) => Ok(()),
-            RealVar::Param(p) if p.is_tunable() => Ok(()),
-            RealVar::Param(p) => Err(format!(
+    fn check_settable(&self, var: Variable) -> Result<(), String> {
+        match var.access {
+            Access::Input | Access::TunableParameter => Ok(()),
+            _ if !self.state.is_initialized() && var.access != Access::CalculatedOutput => Ok(()),
+            Access::FixedParameter => Err(format!(
                 "parameter {} is fixed and cannot be set after initialization",
-                p.name()
+                var.name
             )),
-            RealVar::Output(o) => Err(format!(
+            Access::OutputWithStart => Err(format!(
                 "{} is an output; its start value (initial condition) can only be set before fmi2ExitInitializationMode",
-                o.name()
+                var.name
+            )),
+            Access::CalculatedOutput => Err(format!(
+                "{} is a calculated output and cannot be set",
+                var.name
             )),
         }
+    }
+
+    /// Looks up and checks every value reference of a setter; the variables
+    /// in order, or the logged refusal of the first bad one.
+    fn settable(
+        &self,
+        call: Call,
+        kind: VarType,
+        vrs: &[u32],
+    ) -> Result<Vec<Variable>, fmi2Status> {
+        let mut vars = Vec::with_capacity(vrs.len());
+        for &vr in vrs {
+            let var = self.lookup(call, kind, vr)?;
+            if let Err(why) = self.check_settable(var) {
+                return Err(self.refuse(call, &why));
+            }
+            vars.push(var);
+        }
+        Ok(vars)
+    }
+
+    /// `fmi2GetReal`: all value references are checked before anything is written.
+    pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> fmi2Status {
+        if let Err(status) = self.lookup_all(Call::GetReal, VarType::Real, vrs) {
+            return status;
+        }
+        for (slot, &vr) in values.iter_mut().zip(vrs) {
+            *slot = self.model.get_real(vr);
+        }
+        fmi2OK
     }
 
     /// `fmi2SetReal`: every value is checked first (value reference, whether
     /// it may be set now, finite); if any is refused nothing is set.
     /// Parameter changes after initialization are validated and applied
-    /// atomically.
+    /// atomically on a trial copy of the model.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
         let call = Call::SetReal;
         let mut any_parameter = false;
         for (&vr, &value) in vrs.iter().zip(values) {
-            let var = match self.lookup(call, vr) {
+            let var = match self.lookup(call, VarType::Real, vr) {
                 Ok(var) => var,
                 Err(status) => return status,
             };
@@ -370,38 +277,102 @@ impl Instance {
                     call,
                     &format!(
                         "{} = {value} is not a finite number; the previous value is kept",
-                        var.name()
+                        var.name
                     ),
                 );
             }
-            any_parameter |= matches!(var, RealVar::Param(_));
+            any_parameter |= var.access == Access::TunableParameter;
         }
         let mut warnings = Vec::new();
         if any_parameter && self.state.is_initialized() {
-            let mut trial = self.plant.clone();
+            let mut trial = self.model.clone();
             for (&vr, &value) in vrs.iter().zip(values) {
-                if let Some(var) = RealVar::from_value_reference(vr) {
-                    match trial.set(var, value) {
-                        Ok(w) => warnings.extend(w),
-                        Err(e) => {
-                            return self.refuse(call, &format!("{e}; the previous values are kept"))
-                        }
+                match trial.set_real(vr, value) {
+                    Ok(w) => warnings.extend(w),
+                    Err(e) => {
+                        return self.refuse(call, &format!("{e}; the previous values are kept"))
                     }
                 }
             }
-            self.plant = trial;
+            self.model = trial;
         } else {
             for (&vr, &value) in vrs.iter().zip(values) {
-                if let Some(var) = RealVar::from_value_reference(vr) {
-                    if let Err(e @ SetError::Invalid(_)) | Err(e @ SetError::NotFinite) =
-                        self.plant.set(var, value)
-                    {
-                        return self.refuse(call, &e.to_string());
-                    }
+                match self.model.set_real(vr, value) {
+                    Ok(w) => warnings.extend(w),
+                    Err(e) => return self.refuse(call, &e),
                 }
             }
         }
         self.finish(call, &warnings)
+    }
+
+    /// `fmi2GetInteger`.
+    pub fn get_integer(&self, vrs: &[u32], values: &mut [i32]) -> fmi2Status {
+        if let Err(status) = self.lookup_all(Call::GetInteger, VarType::Integer, vrs) {
+            return status;
+        }
+        for (slot, &vr) in values.iter_mut().zip(vrs) {
+            *slot = self.model.get_integer(vr);
+        }
+        fmi2OK
+    }
+
+    /// `fmi2SetInteger`: fixed Integer parameters only before
+    /// initialization; values are checked at `fmi2ExitInitializationMode`.
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> fmi2Status {
+        if let Err(status) = self.settable(Call::SetInteger, VarType::Integer, vrs) {
+            return status;
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            self.model.set_integer(vr, value);
+        }
+        fmi2OK
+    }
+
+    /// `fmi2GetString`: the returned strings stay valid until the next call.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<&[CString], fmi2Status> {
+        self.lookup_all(Call::GetString, VarType::String, vrs)?;
+        self.strings = vrs
+            .iter()
+            .map(|&vr| {
+                CString::new(self.model.get_string(vr).replace('\0', "")).unwrap_or_default()
+            })
+            .collect();
+        Ok(&self.strings)
+    }
+
+    /// `fmi2SetString`: fixed String parameters only before initialization;
+    /// NULL values are refused; the values are checked (and files read) at
+    /// `fmi2ExitInitializationMode`.
+    pub fn set_string(&mut self, vrs: &[u32], values: &[Option<String>]) -> fmi2Status {
+        let call = Call::SetString;
+        let vars = match self.settable(call, VarType::String, vrs) {
+            Ok(vars) => vars,
+            Err(status) => return status,
+        };
+        if let Some((var, _)) = vars.iter().zip(values).find(|(_, v)| v.is_none()) {
+            return self.refuse(call, &format!("the value for {} is NULL", var.name));
+        }
+        for (&vr, value) in vrs.iter().zip(values) {
+            if let Some(v) = value {
+                self.model.set_string(vr, v);
+            }
+        }
+        fmi2OK
+    }
+
+    /// Refuses any Boolean value reference: the models have no Boolean variables.
+    pub fn no_boolean_variables(&self, call: Call, vrs: &[u32]) -> fmi2Status {
+        match vrs.first() {
+            None => fmi2OK,
+            Some(vr) => self.refuse(
+                call,
+                &format!(
+                    "value reference {vr} is not a Boolean variable (this model has no Boolean variables: {})",
+                    M::VARIABLES_SUMMARY
+                ),
+            ),
+        }
     }
 
     /// `fmi2DoStep`. The importer's time may differ from ours by rounding
@@ -415,7 +386,7 @@ impl Instance {
                 &format!("communicationStepSize = {step} must be a positive finite number"),
             );
         }
-        let now = self.plant.time();
+        let now = self.model.time();
         let slack = TIME_SLACK_OF_STEP * step
             + TIME_SLACK_ULPS * f64::EPSILON * now.abs().max(current.abs());
         if !(current.is_finite() && (current - now).abs() <= slack) {
@@ -435,39 +406,17 @@ impl Instance {
                 );
             }
         }
-        match self.plant.step(current, step) {
+        match self.model.step(current, step) {
             Ok(()) => fmi2OK,
-            Err(StepError::Substeps(SubstepError::TooMany { needed })) => self.refuse(
-                call,
-                &format!(
-                    "a step of {step} s with h_max = {} s needs {needed} substeps, more than the limit of {MAX_SUBSTEPS}; take shorter communication steps or raise h_max",
-                    self.plant.parameters().h_max
-                ),
-            ),
-            Err(StepError::Substeps(SubstepError::NotPositive)) => self.refuse(
-                call,
-                &format!("h_max = {} must be positive", self.plant.parameters().h_max),
-            ),
-            Err(StepError::ToleranceNotMet) => self.refuse(
-                call,
-                &format!(
-                    "the adaptive solver (solver = 2) cannot meet its tolerance {} over the step of {step} s (its error control kept rejecting until the step fell below 1e-12 of it or {MAX_SUBSTEPS} attempts were used: stiff parameters or a tolerance below round-off); the state before the step is kept; loosen the tolerance, lower h_max or use solver = 1",
-                    self.plant.tolerance()
-                ),
-            ),
-            Err(StepError::NonFinite { after }) => self.fail(
-                    call,
-                    &format!(
-                        "the state became non-finite {after} s into the step from t = {current} (check the parameters); the state before the step is kept"
-                    ),
-                ),
+            Err(StepFailure::Refused(why)) => self.refuse(call, &why),
+            Err(StepFailure::Failed(why)) => self.fail(call, &why),
         }
     }
 
     /// `fmi2GetRealStatus`: only `fmi2LastSuccessfulTime` (2) is answered.
     pub fn real_status(&self, kind: i32) -> Result<f64, fmi2Status> {
         if kind == 2 {
-            Ok(self.plant.time())
+            Ok(self.model.time())
         } else {
             self.log(
                 Call::GetRealStatus,
@@ -503,9 +452,9 @@ impl Instance {
         fmi2Discard
     }
 
-    fn save(&self) -> SavedState {
+    fn save(&self) -> SavedState<M::Snapshot> {
         SavedState {
-            snapshot: self.plant.snapshot(),
+            snapshot: self.model.snapshot(),
             machine: self.state,
         }
     }
@@ -521,7 +470,7 @@ impl Instance {
         &mut self,
         call: Call,
         existing: Option<usize>,
-        saved: SavedState,
+        saved: SavedState<M::Snapshot>,
     ) -> Result<usize, fmi2Status> {
         match existing {
             Some(key) => match self.saved.get_mut(&key) {
@@ -536,15 +485,15 @@ impl Instance {
             },
             None => {
                 let boxed = Box::new(saved);
-                let key = &*boxed as *const SavedState as usize;
+                let key = &*boxed as *const SavedState<M::Snapshot> as usize;
                 self.saved.insert(key, boxed);
                 Ok(key)
             }
         }
     }
 
-    fn saved_state(&self, call: Call, key: usize) -> Result<SavedState, fmi2Status> {
-        self.saved.get(&key).map(|b| **b).ok_or_else(|| {
+    fn saved_state(&self, call: Call, key: usize) -> Result<&SavedState<M::Snapshot>, fmi2Status> {
+        self.saved.get(&key).map(|b| &**b).ok_or_else(|| {
             self.refuse(
                 call,
                 "the FMU state was not made by this instance (or was freed)",
@@ -555,16 +504,13 @@ impl Instance {
     /// `fmi2SetFMUstate`.
     pub fn set_fmu_state(&mut self, key: usize) -> fmi2Status {
         let call = Call::SetFMUstate;
-        let saved = match self.saved_state(call, key) {
-            Ok(s) => s,
+        let (snapshot, machine) = match self.saved_state(call, key) {
+            Ok(s) => (s.snapshot.clone(), s.machine),
             Err(status) => return status,
         };
-        match self
-            .plant
-            .restore(&saved.snapshot, saved.machine.is_initialized())
-        {
+        match self.model.restore(&snapshot, machine.is_initialized()) {
             Ok(()) => {
-                self.state = saved.machine;
+                self.state = machine;
                 fmi2OK
             }
             Err(e) => self.refuse(call, &format!("the saved state is not valid: {e}")),
@@ -586,14 +532,14 @@ impl Instance {
     /// `fmi2SerializedFMUstateSize`.
     pub fn serialized_size(&self, key: usize) -> Result<usize, fmi2Status> {
         self.saved_state(Call::SerializedFMUstateSize, key)
-            .map(|_| SERIALIZED_SIZE)
+            .map(|s| serialize::to_bytes::<M>(s).len())
     }
 
     /// `fmi2SerializeFMUstate`.
     pub fn serialize_state(&self, key: usize, out: &mut [u8]) -> fmi2Status {
         let call = Call::SerializeFMUstate;
         match self.saved_state(call, key) {
-            Ok(s) => match serialize::serialize(&s, out) {
+            Ok(s) => match serialize::serialize::<M>(s, out) {
                 Ok(()) => fmi2OK,
                 Err(why) => self.refuse(call, &why),
             },
@@ -609,7 +555,7 @@ impl Instance {
         existing: Option<usize>,
     ) -> Result<usize, fmi2Status> {
         let call = Call::DeSerializeFMUstate;
-        let saved = serialize::deserialize(bytes).map_err(|why| self.refuse(call, &why))?;
+        let saved = serialize::deserialize::<M>(bytes).map_err(|why| self.refuse(call, &why))?;
         self.store_state(call, existing, saved)
     }
 

@@ -1,0 +1,141 @@
+//! The trait a model implements to become an FMU, and the few types it uses.
+//!
+//! The FMI layer owns everything about the calling sequence, pointers,
+//! logging and FMU states; a [`Model`] only answers, in safe Rust, for its
+//! own variables and dynamics. Value references passed to the `get_*` and
+//! `set_*` methods have already been checked with [`Model::variable`], and
+//! values passed to [`Model::set_real`] are finite.
+
+use std::fmt::Debug;
+use std::path::Path;
+
+/// The FMI base types a model may have variables of (Boolean is not used by
+/// the models of this workspace; the layer refuses every Boolean reference).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarType {
+    /// `fmi2Real`.
+    Real,
+    /// `fmi2Integer`.
+    Integer,
+    /// `fmi2String`.
+    String,
+}
+
+impl VarType {
+    /// The type's name as the model description writes it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::String => "String",
+        }
+    }
+}
+
+/// When a variable may be set, from its causality, variability and initial
+/// attribute (FMI 2.0.4 §2.2.7 and the state table of §4.2.4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    /// `causality="input"`: settable before and after initialization.
+    Input,
+    /// `causality="parameter" variability="tunable"`: settable any time;
+    /// after initialization the change is validated and applied atomically.
+    TunableParameter,
+    /// `causality="parameter" variability="fixed"`: only before
+    /// `fmi2ExitInitializationMode`.
+    FixedParameter,
+    /// `causality="output"` with `initial="exact"`: its start value (an
+    /// initial condition) may be set before `fmi2ExitInitializationMode`.
+    OutputWithStart,
+    /// `causality="output"` computed by the model: never settable.
+    CalculatedOutput,
+}
+
+/// What the FMI layer needs to know of one variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Variable {
+    /// The variable's name in the model description.
+    pub name: &'static str,
+    /// When it may be set.
+    pub access: Access,
+}
+
+/// Why a communication step was not made.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepFailure {
+    /// The step cannot be made as asked (e.g. too many substeps); the model
+    /// is unchanged and usable: the call is refused with this message.
+    Refused(String),
+    /// The computation failed (e.g. the state became non-finite); the model
+    /// kept its state from before the step, and the instance goes to the
+    /// `Error` state with this message.
+    Failed(String),
+}
+
+/// A simulation model that the FMI layer can export.
+///
+/// `Clone` is used to apply several tunable-parameter changes atomically
+/// (on a trial copy); [`Model::Snapshot`] is what an FMU state saves.
+pub trait Model: Clone + Debug + Send + 'static {
+    /// The `modelIdentifier` of the model description.
+    const MODEL_IDENTIFIER: &'static str;
+    /// The `guid` of the model description; `fmi2Instantiate` refuses others.
+    const GUID: &'static str;
+    /// Eight bytes that open every serialized FMU state of this model.
+    const STATE_MAGIC: [u8; 8];
+    /// How the refusal of a Boolean value reference describes this model's
+    /// variables, e.g. "its variables are Real and Integer".
+    const VARIABLES_SUMMARY: &'static str;
+
+    /// Everything that defines the model's situation (parameters, inputs,
+    /// states, time): what `fmi2GetFMUstate` saves.
+    type Snapshot: Clone + Debug + PartialEq + Send;
+
+    /// A model with every start value, not yet initialized.
+    fn new() -> Self;
+
+    /// The variable of type `kind` with value reference `vr`, if any.
+    fn variable(kind: VarType, vr: u32) -> Option<Variable>;
+
+    /// The value of a Real variable (outputs before initialization are their
+    /// start values).
+    fn get_real(&self, vr: u32) -> f64;
+    /// Sets a Real variable to a finite value. After initialization a
+    /// parameter change is validated: `Err` names why it is refused (the
+    /// layer then discards the trial copy). `Ok` carries warnings to log.
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<Vec<String>, String>;
+    /// The value of an Integer variable.
+    fn get_integer(&self, vr: u32) -> i32;
+    /// Sets an Integer variable (checked at initialization).
+    fn set_integer(&mut self, vr: u32, value: i32);
+    /// The value of a String variable.
+    fn get_string(&self, vr: u32) -> String;
+    /// Sets a String variable (checked at initialization).
+    fn set_string(&mut self, vr: u32, value: &str);
+
+    /// The model's time [s].
+    fn time(&self) -> f64;
+    /// `fmi2SetupExperiment`: start time (finite) and the importer's
+    /// tolerance (positive and finite when given).
+    fn setup_experiment(&mut self, start: f64, tolerance: Option<f64>);
+    /// `fmi2ExitInitializationMode`: checks the parameters and computes the
+    /// initial state; `resources` is the FMU's resources directory, if the
+    /// importer gave a usable one. `Ok` carries warnings; on `Err` nothing
+    /// changes and the message names what is wrong.
+    fn initialize(&mut self, resources: Option<&Path>) -> Result<Vec<String>, String>;
+    /// Advances from the importer's communication point `from` (equal to
+    /// [`Model::time`] up to rounding) by `dt > 0`; the time becomes
+    /// `from + dt` only if the step is made.
+    fn step(&mut self, from: f64, dt: f64) -> Result<(), StepFailure>;
+
+    /// A copy of the model's situation.
+    fn snapshot(&self) -> Self::Snapshot;
+    /// Restores a snapshot; `initialized` says whether it was taken after
+    /// initialization. `Err` (the snapshot is invalid) leaves the model as it was.
+    fn restore(&mut self, snapshot: &Self::Snapshot, initialized: bool) -> Result<(), String>;
+    /// Appends the snapshot's bytes (a portable encoding: no pointers).
+    fn encode(snapshot: &Self::Snapshot, out: &mut Vec<u8>);
+    /// Reads bytes written by [`Model::encode`], refusing anything malformed
+    /// or invalid (e.g. non-finite values).
+    fn decode(bytes: &[u8]) -> Result<Self::Snapshot, String>;
+}
