@@ -1,0 +1,429 @@
+//! Line-of-sight (LOS) guidance through waypoints, integral LOS (ILOS),
+//! waypoint switching and station keeping.
+//!
+//! Sources: Fossen (2011), ch. 10 (LOS guidance for straight-line paths
+//! between waypoints, lookahead-based steering, circle of acceptance), and
+//! Fossen (2021), ch. 12 (integral LOS after Børhaug, Pavlov & Pettersen
+//! 2008, with the integral dynamics that slow down for large errors).
+//!
+//! Conventions (NED, x north, y east, angles from north, positive towards
+//! east): for the segment from `p_k` to `p_k+1` the path-tangential angle is
+//! `π_p = atan2(y_k+1 − y_k, x_k+1 − x_k)`; the along-track distance `s` and
+//! the cross-track error `e` are the vehicle's position relative to `p_k`
+//! rotated into the path frame:
+//! `s = (x − x_k) cos π_p + (y − y_k) sin π_p`,
+//! `e = −(x − x_k) sin π_p + (y − y_k) cos π_p`,
+//! so **`e > 0` means the vehicle is to the right (starboard side) of the
+//! path** as seen travelling along it. The desired heading is
+//! `ψ_d = π_p − atan(e/Δ + K_i e_int)` (lookahead Δ, `K_i` = `los_ki`), which
+//! turns a vehicle right of the path to port, towards it. The ILOS integral
+//! obeys `ė_int = Δ e / (Δ² + (e + κ e_int)²)`, `κ = K_i Δ`; with `K_i = 0`
+//! this is plain LOS, which in a steady cross current keeps a steady
+//! cross-track error `e = Δ tan β` (β the crab angle the current needs),
+//! whereas ILOS drives it to zero.
+//!
+//! The LOS output is a *course* in the book; here it is used as the heading
+//! reference, the sideslip the current causes being exactly what the ILOS
+//! integral compensates.
+
+use super::angles::ssa;
+use super::pid::limit_symmetric;
+
+/// Distance [m] to the station-keeping point inside which the heading
+/// reference is held instead of following the bearing, whose direction is
+/// undefined at the point itself and swings quickly close to it.
+pub const HOLD_RADIUS: f64 = 0.1;
+
+/// The guidance parameters (a subset of the controller settings).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LosParams {
+    /// Lookahead distance Δ [m] (> 0).
+    pub lookahead: f64,
+    /// ILOS integral gain `K_i` [1/s]; 0 = plain LOS.
+    pub ki: f64,
+    /// Radius of the circle of acceptance around each waypoint [m].
+    pub acceptance_radius: f64,
+    /// Surge-speed reference along the path [m/s]; also the station-keeping
+    /// speed limit.
+    pub cruise_speed: f64,
+    /// Station-keeping gain: surge reference per metre of position error
+    /// along the body x axis [1/s].
+    pub station_gain: f64,
+}
+
+/// The path-tangential angle `π_p` [rad] of the segment from `from` to `to`
+/// (north-east positions); 0 for a segment of zero length.
+pub fn path_tangential_angle(from: [f64; 2], to: [f64; 2]) -> f64 {
+    (to[1] - from[1]).atan2(to[0] - from[0])
+}
+
+/// The along-track distance `s` and the cross-track error `e` [m] of the
+/// position `pos` relative to the segment starting at `from` with
+/// path-tangential angle `pi_p`; `e > 0` to the right of the path.
+pub fn track_errors(from: [f64; 2], pi_p: f64, pos: [f64; 2]) -> (f64, f64) {
+    let (dx, dy) = (pos[0] - from[0], pos[1] - from[1]);
+    let (sin, cos) = pi_p.sin_cos();
+    (dx * cos + dy * sin, -dx * sin + dy * cos)
+}
+
+/// The (I)LOS desired heading `ψ_d = π_p − atan(e/Δ + K_i e_int)` in
+/// (−π, π]. Computed as `atan2(e + Δ K_i e_int, Δ)`, identical for Δ > 0
+/// and finite (±π/2 or 0) for Δ = 0.
+pub fn los_heading(pi_p: f64, e: f64, lookahead: f64, ki: f64, e_int: f64) -> f64 {
+    ssa(pi_p - (e + lookahead * ki * e_int).atan2(lookahead))
+}
+
+/// The ILOS integral rate `ė_int = Δ e / (Δ² + (e + κ e_int)²)`, `κ = K_i Δ`;
+/// 0 where the denominator vanishes or the result is not finite.
+pub fn ilos_integral_rate(e: f64, e_int: f64, lookahead: f64, ki: f64) -> f64 {
+    let shifted = e + ki * lookahead * e_int;
+    let den = lookahead * lookahead + shifted * shifted;
+    let rate = lookahead * e / den;
+    if den > 0.0 && rate.is_finite() {
+        rate
+    } else {
+        0.0
+    }
+}
+
+/// The ILOS integral to start a new segment with: the crab angle
+/// `β = atan(K_i e_int)` compensates a cross current `c⊥ = U sin β`; assuming
+/// the current has no component along the old path and the speed stays the
+/// same, its cross component on the new segment is `c⊥ cos(π_p,new − π_p,old)`,
+/// and the integral that gives the matching crab is returned. 0 when
+/// `K_i ≤ 0`. (An initial value only: the ILOS dynamics correct it.)
+pub fn ilos_integral_after_switch(e_int: f64, ki: f64, pi_old: f64, pi_new: f64) -> f64 {
+    if ki <= 0.0 {
+        return 0.0;
+    }
+    let sin_beta = (ki * e_int).atan().sin() * (pi_new - pi_old).cos();
+    let next = sin_beta.asin().tan() / ki;
+    if next.is_finite() {
+        next
+    } else {
+        0.0
+    }
+}
+
+/// Whether the vehicle at `pos` has finished the segment from `from` to
+/// `to`: inside the circle of acceptance of radius `radius` around `to`, or
+/// past the segment's end along the track (so a current that keeps the
+/// vehicle off the circle can never make it orbit the waypoint). A segment
+/// of zero length is always finished.
+pub fn segment_finished(pos: [f64; 2], from: [f64; 2], to: [f64; 2], radius: f64) -> bool {
+    let distance = (to[0] - pos[0]).hypot(to[1] - pos[1]);
+    let length = (to[0] - from[0]).hypot(to[1] - from[1]);
+    let (s, _) = track_errors(from, path_tangential_angle(from, to), pos);
+    distance <= radius || length <= 0.0 || s >= length
+}
+
+/// Station-keeping references at `point` for a vehicle at `pos` with
+/// heading `psi`: heading = bearing to the point (or `held_heading` within
+/// [`HOLD_RADIUS`]), surge = `station_gain · d · cos(bearing − ψ)` (the
+/// position error along the body x axis) limited to ±`cruise_speed`.
+/// Returns `(ψ_d, u_d)`.
+pub fn station_keeping(
+    pos: [f64; 2],
+    psi: f64,
+    point: [f64; 2],
+    held_heading: f64,
+    params: &LosParams,
+) -> (f64, f64) {
+    let (dx, dy) = (point[0] - pos[0], point[1] - pos[1]);
+    let psi_d = if dx.hypot(dy) > HOLD_RADIUS {
+        dy.atan2(dx)
+    } else {
+        held_heading
+    };
+    let (sin, cos) = psi.sin_cos();
+    let along_body_x = dx * cos + dy * sin;
+    let u_d = limit_symmetric(params.station_gain * along_body_x, params.cruise_speed);
+    (psi_d, u_d)
+}
+
+/// The guidance state (part of the controller's FMU state).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct GuidanceState {
+    /// Whether the first guidance step has been made (it fixes the start).
+    pub started: bool,
+    /// Start of the current segment: the vehicle's position at the first
+    /// step, then the previous waypoint [m, north-east].
+    pub segment_start: [f64; 2],
+    /// Index of the waypoint steered to; the number of waypoints once the
+    /// last one is reached.
+    pub target: usize,
+    /// The ILOS integral state `e_int` [s].
+    pub ilos_integral: f64,
+    /// Heading reference kept when no bearing or path defines one [rad].
+    pub held_heading: f64,
+}
+
+/// The references guidance produces for one step.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct GuidanceOutput {
+    /// Heading reference [rad] in (−π, π].
+    pub psi_d: f64,
+    /// Depth reference [m]: the target waypoint's z.
+    pub z_d: f64,
+    /// Surge-speed reference [m/s].
+    pub u_d: f64,
+    /// Cross-track error of the current segment [m]; 0 after the last
+    /// waypoint.
+    pub cross_track_error: f64,
+    /// Index of the waypoint steered to (= number of waypoints at the end).
+    pub waypoint_index: usize,
+}
+
+/// Moves the target on past every finished segment, carrying the ILOS
+/// integral over with [`ilos_integral_after_switch`].
+fn advance_target(
+    state: &mut GuidanceState,
+    waypoints: &[[f64; 3]],
+    params: &LosParams,
+    pos: [f64; 2],
+) {
+    while let Some(wp) = waypoints.get(state.target) {
+        let to = [wp[0], wp[1]];
+        if !segment_finished(pos, state.segment_start, to, params.acceptance_radius) {
+            break;
+        }
+        let pi_old = path_tangential_angle(state.segment_start, to);
+        state.segment_start = to;
+        state.target += 1;
+        state.ilos_integral = match waypoints.get(state.target) {
+            Some(next) => ilos_integral_after_switch(
+                state.ilos_integral,
+                params.ki,
+                pi_old,
+                path_tangential_angle(to, [next[0], next[1]]),
+            ),
+            None => 0.0,
+        };
+    }
+}
+
+/// One guidance step from the position `pos` [m, north-east], heading `psi`
+/// and depth measured at the start of the step, over `dt` [s]: switches
+/// waypoints, computes the (I)LOS references and integrates the ILOS state.
+/// After the last waypoint: station keeping at it, or (without station
+/// keeping) surge reference 0 with the last heading reference and the last
+/// waypoint's depth held. An empty waypoint list holds the heading at depth 0.
+pub fn guide(
+    state: &mut GuidanceState,
+    waypoints: &[[f64; 3]],
+    station_keeping_on: bool,
+    params: &LosParams,
+    pos: [f64; 2],
+    psi: f64,
+    dt: f64,
+) -> GuidanceOutput {
+    if !state.started {
+        *state = GuidanceState {
+            started: true,
+            segment_start: pos,
+            target: 0,
+            ilos_integral: 0.0,
+            held_heading: ssa(psi),
+        };
+    }
+    advance_target(state, waypoints, params, pos);
+    let waypoint_index = state.target;
+    if let Some(wp) = waypoints.get(state.target) {
+        let pi_p = path_tangential_angle(state.segment_start, [wp[0], wp[1]]);
+        let (_, e) = track_errors(state.segment_start, pi_p, pos);
+        let psi_d = los_heading(pi_p, e, params.lookahead, params.ki, state.ilos_integral);
+        if params.ki > 0.0 && dt > 0.0 {
+            let rate = ilos_integral_rate(e, state.ilos_integral, params.lookahead, params.ki);
+            let next = state.ilos_integral + dt * rate;
+            if next.is_finite() {
+                state.ilos_integral = next;
+            }
+        }
+        state.held_heading = psi_d;
+        return GuidanceOutput {
+            psi_d,
+            z_d: wp[2],
+            u_d: params.cruise_speed,
+            cross_track_error: e,
+            waypoint_index,
+        };
+    }
+    let Some(last) = waypoints.last() else {
+        return GuidanceOutput {
+            psi_d: state.held_heading,
+            waypoint_index,
+            ..GuidanceOutput::default()
+        };
+    };
+    let (psi_d, u_d) = if station_keeping_on {
+        station_keeping(pos, psi, [last[0], last[1]], state.held_heading, params)
+    } else {
+        (state.held_heading, 0.0)
+    };
+    state.held_heading = psi_d;
+    GuidanceOutput {
+        psi_d,
+        z_d: last[2],
+        u_d,
+        cross_track_error: 0.0,
+        waypoint_index,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+    const P: LosParams = LosParams {
+        lookahead: 2.0,
+        ki: 0.0,
+        acceptance_radius: 0.5,
+        cruise_speed: 0.3,
+        station_gain: 0.5,
+    };
+
+    #[test]
+    fn cross_track_sign_right_of_the_path_is_positive() {
+        // Path north along x: east (y > 0) is starboard.
+        let pi_p = path_tangential_angle([0.0, 0.0], [10.0, 0.0]);
+        assert_eq!(pi_p, 0.0);
+        assert_eq!(track_errors([0.0, 0.0], pi_p, [3.0, 1.0]), (3.0, 1.0));
+        // Path east along y: south (x < 0) is starboard.
+        let pi_p = path_tangential_angle([0.0, 0.0], [0.0, 5.0]);
+        assert!((pi_p - FRAC_PI_2).abs() < 1e-15);
+        let (s, e) = track_errors([0.0, 0.0], pi_p, [-1.0, 2.0]);
+        assert!((s - 2.0).abs() < 1e-15 && (e - 1.0).abs() < 1e-15);
+        // Path south: west (y < 0) is starboard.
+        let pi_p = path_tangential_angle([10.0, 2.0], [0.0, 2.0]);
+        let (s, e) = track_errors([10.0, 2.0], pi_p, [7.0, 1.5]);
+        assert!(
+            (s - 3.0).abs() < 1e-12 && (e - 0.5).abs() < 1e-12,
+            "{s} {e}"
+        );
+    }
+
+    #[test]
+    fn los_heading_on_a_known_geometry() {
+        // Path north-east (45°), vehicle 2 m right of it, lookahead 2 m:
+        // ψ_d = 45° − atan(1) = 0 (steer north, back towards the path).
+        let from = [0.0, 0.0];
+        let pi_p = path_tangential_angle(from, [10.0, 10.0]);
+        assert!((pi_p - FRAC_PI_4).abs() < 1e-15);
+        let pos = [-(2.0_f64.sqrt()), 2.0_f64.sqrt()]; // 2 m to the right (south-east)
+        let (s, e) = track_errors(from, pi_p, pos);
+        assert!(s.abs() < 1e-12 && (e - 2.0).abs() < 1e-12, "{s} {e}");
+        assert!(los_heading(pi_p, e, 2.0, 0.0, 0.0).abs() < 1e-12);
+        // Left of the path by Δ√3: ψ_d = 45° + 60°.
+        let psi = los_heading(pi_p, -2.0 * 3.0_f64.sqrt(), 2.0, 0.0, 0.0);
+        assert!((psi - (FRAC_PI_4 + PI / 3.0)).abs() < 1e-12);
+        // Zero lookahead and zero error: finite.
+        assert_eq!(los_heading(0.0, 0.0, 0.0, 0.1, 0.0), 0.0);
+        assert!((los_heading(0.0, 1.0, 0.0, 0.0, 0.0) + FRAC_PI_2).abs() < 1e-15);
+        // Wrapped into (−π, π].
+        let psi = los_heading(PI, -1.0, 1.0, 0.0, 0.0); // π + 45°
+        assert!((psi - (-0.75 * PI)).abs() < 1e-12, "{psi}");
+    }
+
+    #[test]
+    fn switching_on_the_circle_or_past_the_end() {
+        let (from, to) = ([0.0, 0.0], [10.0, 0.0]);
+        assert!(!segment_finished([9.0, 0.0], from, to, 0.5));
+        assert!(segment_finished([9.6, 0.2], from, to, 0.5));
+        // Pushed 3 m off the path: never inside the circle, but past the end.
+        assert!(!segment_finished([9.9, 3.0], from, to, 0.5));
+        assert!(segment_finished([10.01, 3.0], from, to, 0.5));
+        // Zero-length segment.
+        assert!(segment_finished([5.0, 5.0], to, to, 0.5));
+    }
+
+    #[test]
+    fn guide_starts_at_the_vehicle_and_walks_the_list() {
+        let wps = [[10.0, 0.0, 1.5], [10.0, 2.0, 1.6]];
+        let mut st = GuidanceState::default();
+        let out = guide(&mut st, &wps, false, &P, [0.0, 1.0], 0.3, 0.02);
+        assert_eq!(st.segment_start, [0.0, 1.0]);
+        assert_eq!((out.waypoint_index, out.z_d, out.u_d), (0, 1.5, 0.3));
+        assert!((out.cross_track_error - 0.0).abs() < 1e-15);
+        // Near waypoint 0: on to waypoint 1 (segment east, starting at wp 0).
+        let out = guide(&mut st, &wps, false, &P, [9.8, 0.1], 0.0, 0.02);
+        assert_eq!((out.waypoint_index, out.z_d), (1, 1.6));
+        assert_eq!(st.segment_start, [10.0, 0.0]);
+        // 0.2 m south of the eastward segment = right of it: e = +0.2.
+        assert!((out.cross_track_error - 0.2).abs() < 1e-12);
+        // Past the end without station keeping: stop, hold heading and depth.
+        let held = out.psi_d;
+        let out = guide(&mut st, &wps, false, &P, [10.0, 2.2], 1.0, 0.02);
+        assert_eq!(out.waypoint_index, 2);
+        assert_eq!((out.psi_d, out.z_d, out.u_d), (held, 1.6, 0.0));
+        assert_eq!(out.cross_track_error, 0.0);
+    }
+
+    #[test]
+    fn station_keeping_points_at_the_point_and_holds_inside_the_radius() {
+        let p = LosParams {
+            station_gain: 0.5,
+            cruise_speed: 0.3,
+            ..P
+        };
+        // Point 1 m east of the vehicle, heading north:
+        // bearing 90°, surge reference 0.5·1·cos(90°) = 0.
+        let (psi_d, u_d) = station_keeping([0.0, 0.0], 0.0, [0.0, 1.0], 0.7, &p);
+        assert!((psi_d - FRAC_PI_2).abs() < 1e-15 && u_d.abs() < 1e-15);
+        // Facing it: 0.5 m/s clamped to the cruise speed.
+        let (_, u_d) = station_keeping([0.0, 0.0], FRAC_PI_2, [0.0, 1.0], 0.7, &p);
+        assert!((u_d - 0.3).abs() < 1e-15);
+        // Behind the vehicle: negative surge reference.
+        let (_, u_d) = station_keeping([0.0, 0.0], 0.0, [-0.4, 0.0], 0.7, &p);
+        assert!((u_d + 0.2).abs() < 1e-15);
+        // Inside the hold radius (and exactly at the point): held heading, finite.
+        let (psi_d, u_d) = station_keeping([1.0, 1.0], 2.0, [1.0, 1.0], 0.7, &p);
+        assert_eq!((psi_d, u_d), (0.7, 0.0));
+    }
+
+    /// Kinematic vehicle with perfect heading tracking, water speed `U`
+    /// along its heading, in a steady cross current, following a path north.
+    /// Returns the cross-track error after `t_end` seconds.
+    fn kinematic_cross_track(ki: f64, t_end: f64) -> f64 {
+        let p = LosParams { ki, ..P };
+        let (speed, current_e, dt) = (0.3, 0.2, 0.02);
+        let wps = [[1.0e4, 0.0, 0.0]];
+        let (mut st, mut pos) = (GuidanceState::default(), [0.0, 0.0]);
+        let mut e = 0.0;
+        for _ in 0..(t_end / dt) as usize {
+            let out = guide(&mut st, &wps, false, &p, pos, 0.0, dt);
+            e = out.cross_track_error;
+            pos[0] += dt * speed * out.psi_d.cos();
+            pos[1] += dt * (speed * out.psi_d.sin() + current_e);
+        }
+        e
+    }
+
+    #[test]
+    fn ilos_removes_the_steady_cross_track_error_of_plain_los() {
+        // Plain LOS settles where atan(e/Δ) equals the crab angle
+        // β = asin(0.2/0.3): e = Δ tan β = 1.789 m.
+        let beta = (0.2_f64 / 0.3).asin();
+        let e_los = kinematic_cross_track(0.0, 300.0);
+        assert!(
+            (e_los - 2.0 * beta.tan()).abs() < 0.01,
+            "plain LOS e = {e_los}"
+        );
+        // ILOS drives it to (practically) zero.
+        let e_ilos = kinematic_cross_track(0.2, 300.0);
+        assert!(e_ilos.abs() < 0.01, "ILOS e = {e_ilos}");
+    }
+
+    #[test]
+    fn ilos_integral_carries_the_crab_over_a_switch() {
+        // Reversing the path flips the needed crab; a perpendicular new
+        // segment needs none; K_i = 0 gives 0.
+        let e_int = 3.0;
+        let flipped = ilos_integral_after_switch(e_int, 0.2, 0.0, PI);
+        assert!((flipped + e_int).abs() < 1e-9, "{flipped}");
+        assert!(ilos_integral_after_switch(e_int, 0.2, 0.0, FRAC_PI_2).abs() < 1e-9);
+        assert_eq!(ilos_integral_after_switch(e_int, 0.0, 0.0, PI), 0.0);
+        assert!(ilos_integral_rate(0.0, 0.0, 0.0, 1.0) == 0.0);
+    }
+}
