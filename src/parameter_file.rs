@@ -33,16 +33,7 @@ struct Entry {
 /// Resolves a `parameter_file` value: absolute, or relative to the FMU's
 /// resources directory.
 pub fn resolve(name: &str, resources: Option<&Path>) -> Result<PathBuf, String> {
-    let path = Path::new(name);
-    if path.is_absolute() {
-        Ok(path.to_path_buf())
-    } else {
-        resources.map(|dir| dir.join(path)).ok_or_else(|| {
-            format!(
-                "parameter_file \"{name}\" is relative, but the importer gave no usable fmuResourceLocation; give an absolute path"
-            )
-        })
-    }
+    fmi2_export::resource_file("parameter_file", name, resources)
 }
 
 /// Parses a parameter file's text into (parameter, value) pairs.

@@ -35,3 +35,4 @@ mod uri;
 
 pub use logger::LOG_CATEGORIES;
 pub use model::{Access, Model, StepFailure, VarType, Variable};
+pub use uri::resource_file;

@@ -2,7 +2,27 @@
 //! percent-encoded or not, with or without a trailing slash, and plain paths.
 
 use percent_encoding::percent_decode_str;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+/// The file a String parameter names: an absolute path, or a path relative
+/// to the FMU's `resources` directory (from `fmuResourceLocation`).
+/// `parameter` is the parameter's name, for the error message.
+pub fn resource_file(
+    parameter: &str,
+    name: &str,
+    resources: Option<&Path>,
+) -> Result<PathBuf, String> {
+    let path = Path::new(name);
+    if path.is_absolute() {
+        Ok(path.to_path_buf())
+    } else {
+        resources.map(|dir| dir.join(path)).ok_or_else(|| {
+            format!(
+                "{parameter} \"{name}\" is relative, but the importer gave no usable fmuResourceLocation; give an absolute path"
+            )
+        })
+    }
+}
 
 /// The local directory a resource location names, or why it names none.
 pub fn resource_directory(location: &str) -> Result<PathBuf, String> {

@@ -1,5 +1,7 @@
-//! The FMU as an importer sees it, shared by the C-API abuse suite: the
-//! built shared library `target/<profile>/libamc_rov_iv.so` is loaded with
+//! The FMU as an importer sees it, shared by the C-API abuse suite (and by
+//! the controller's C-API tests, `controller/tests/c_api.rs`): the built
+//! shared library `target/<profile>/lib<package>.so` of the crate whose
+//! tests include this module (`amc_rov_iv` or `amc_rov_pid`) is loaded with
 //! `libloading`, every FMI 2.0 Co-Simulation function is resolved by its C
 //! name and called only through the resulting pointers (C signatures
 //! declared here, not the crate's Rust API), and a C-ABI logger records what
@@ -232,15 +234,16 @@ pub fn profile_dir() -> PathBuf {
         .to_path_buf()
 }
 
-/// `target/<profile>/libamc_rov_iv.so`, or the file `AMC_ROV_SO` names (the
-/// benchmarks compare builds that way).
+/// `target/<profile>/lib<package>.so` of the crate being tested, or the
+/// file `AMC_ROV_SO` names (the benchmarks compare builds that way).
 pub fn library_path() -> PathBuf {
     if let Some(p) = std::env::var_os("AMC_ROV_SO") {
         return PathBuf::from(p);
     }
     profile_dir().join(format!(
-        "{}amc_rov_iv{}",
+        "{}{}{}",
         std::env::consts::DLL_PREFIX,
+        env!("CARGO_PKG_NAME"),
         std::env::consts::DLL_SUFFIX
     ))
 }

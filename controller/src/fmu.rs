@@ -1,0 +1,505 @@
+//! The controller as an FMU: [`PidFmu`] implements the shared layer's
+//! [`fmi2_export::Model`] over the control laws of [`crate::control`].
+//!
+//! Timing (sampled data): `fmi2DoStep(t, h)` reads the inputs — the
+//! measurement at `t` — computes the command with the integrators advanced
+//! over `h`, and holds it as the outputs until the next step. The outputs
+//! therefore depend on the inputs only through a step (no direct
+//! feedthrough, `dependencies=""`), and with a Jacobi master the plant
+//! applies the command computed at `t` over `[t + h, t + 2h]`. Before the
+//! first step the outputs are 0.
+
+use crate::control::waypoints::parse_waypoints;
+use crate::control::{
+    Command, Controller, ControllerState, Measurement, Mode, References, Settings, STATE_VALUES,
+};
+use fmi2_export::{resource_file, Access, Model, StepFailure, VarType, Variable};
+use std::path::Path;
+
+/// The model description's GUID.
+pub const GUID: &str = "{3b9d7c21-5e4f-4a8b-9c6d-1f2e3a4b5c6d}";
+/// The model description's `modelIdentifier`.
+pub const MODEL_IDENTIFIER: &str = "amc_rov_pid";
+
+/// The measured inputs (the plant's outputs), value references 1..=12.
+pub const MEASUREMENTS: [&str; 12] = [
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+];
+/// The reference inputs, value references 21..=23.
+pub const REFERENCES: [&str; 3] = ["z_ref", "psi_ref", "u_ref"];
+/// The Real outputs and their value references.
+pub const OUTPUTS: [(&str, u32); 7] = [
+    ("u1", 101),
+    ("u2", 102),
+    ("u3", 103),
+    ("psi_d", 111),
+    ("z_d", 112),
+    ("u_d", 113),
+    ("cross_track_error", 114),
+];
+/// Value reference of the Integer output `waypoint_index`.
+pub const WAYPOINT_INDEX: u32 = 121;
+/// Value reference of the first tunable Real parameter; the 15 of
+/// [`Settings::named`] follow in order.
+pub const FIRST_PARAMETER: u32 = 201;
+/// The fixed Integer parameters and their value references.
+pub const INTEGER_PARAMETERS: [(&str, u32); 2] = [("guidance", 301), ("station_keeping", 302)];
+/// The fixed String parameters and their value references.
+pub const STRING_PARAMETERS: [(&str, u32); 2] = [("waypoints", 401), ("waypoints_file", 402)];
+
+const INPUTS: usize = MEASUREMENTS.len() + REFERENCES.len();
+const SETTINGS: usize = 15;
+
+/// The controller FMU's whole situation (also its FMU-state snapshot).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PidFmu {
+    settings: Settings,
+    guidance: i32,
+    station_keeping: i32,
+    waypoints: String,
+    waypoints_file: String,
+    /// Measurements (value references 1..=12), then references (21..=23).
+    inputs: [f64; INPUTS],
+    command: Command,
+    /// The controller, once initialized.
+    controller: Option<Controller>,
+    time: f64,
+}
+
+/// Index into `inputs` of an input value reference.
+fn input_index(vr: u32) -> Option<usize> {
+    match vr {
+        1..=12 => Some(vr as usize - 1),
+        21..=23 => Some(vr as usize - 21 + MEASUREMENTS.len()),
+        _ => None,
+    }
+}
+
+/// Index into [`Settings::named`] of a parameter value reference.
+fn setting_index(vr: u32) -> Option<usize> {
+    let i = vr.checked_sub(FIRST_PARAMETER)? as usize;
+    (i < SETTINGS).then_some(i)
+}
+
+/// The setting with index `i` of [`Settings::named`].
+fn setting_mut(s: &mut Settings, i: usize) -> Option<&mut f64> {
+    Some(match i {
+        0 => &mut s.kp_z,
+        1 => &mut s.ki_z,
+        2 => &mut s.kd_z,
+        3 => &mut s.kp_psi,
+        4 => &mut s.ki_psi,
+        5 => &mut s.kd_psi,
+        6 => &mut s.kp_u,
+        7 => &mut s.ki_u,
+        8 => &mut s.kd_u,
+        9 => &mut s.u_max,
+        10 => &mut s.cruise_speed,
+        11 => &mut s.los_lookahead,
+        12 => &mut s.los_ki,
+        13 => &mut s.acceptance_radius,
+        14 => &mut s.station_gain,
+        _ => return None,
+    })
+}
+
+fn output_value(c: &Command, vr: u32) -> Option<f64> {
+    Some(match vr {
+        101 => c.u[0],
+        102 => c.u[1],
+        103 => c.u[2],
+        111 => c.psi_d,
+        112 => c.z_d,
+        113 => c.u_d,
+        114 => c.cross_track_error,
+        _ => return None,
+    })
+}
+
+impl PidFmu {
+    /// The references source and waypoints the fixed parameters select;
+    /// `Err` names the parameter that is wrong.
+    fn mode(&self, resources: Option<&Path>) -> Result<Mode, String> {
+        let station_keeping = match self.station_keeping {
+            0 => false,
+            1 => true,
+            other => {
+                return Err(format!(
+                    "station_keeping = {other} must be 0 (stop after the last waypoint) or 1 (hold position there)"
+                ))
+            }
+        };
+        match self.guidance {
+            0 => Ok(Mode::Manual),
+            1 => {
+                let waypoints = if !self.waypoints.trim().is_empty() {
+                    parse_waypoints(&self.waypoints).map_err(|e| format!("waypoints: {e}"))?
+                } else if !self.waypoints_file.trim().is_empty() {
+                    let path = resource_file("waypoints_file", &self.waypoints_file, resources)?;
+                    let text = std::fs::read_to_string(&path).map_err(|e| {
+                        format!(
+                            "waypoints_file \"{}\": cannot read {}: {e}",
+                            self.waypoints_file,
+                            path.display()
+                        )
+                    })?;
+                    parse_waypoints(&text)
+                        .map_err(|e| format!("waypoints_file \"{}\": {e}", self.waypoints_file))?
+                } else {
+                    return Err("guidance = 1 needs waypoints: set `waypoints` (\"x,y,z;x,y,z;...\") or `waypoints_file`".to_string());
+                };
+                Ok(Mode::Guidance {
+                    waypoints,
+                    station_keeping,
+                })
+            }
+            other => Err(format!(
+                "guidance = {other} must be 0 (references from z_ref, psi_ref, u_ref) or 1 (LOS through waypoints)"
+            )),
+        }
+    }
+}
+
+impl Model for PidFmu {
+    const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
+    const GUID: &'static str = GUID;
+    const STATE_MAGIC: [u8; 8] = *b"AMCROVpd";
+    const VARIABLES_SUMMARY: &'static str =
+        "its variables are Real, Integer (guidance, station_keeping, waypoint_index) and String (waypoints, waypoints_file)";
+
+    type Snapshot = PidFmu;
+
+    fn new() -> PidFmu {
+        PidFmu {
+            settings: Settings::default(),
+            guidance: 0,
+            station_keeping: 1,
+            waypoints: String::new(),
+            waypoints_file: String::new(),
+            inputs: [0.0; INPUTS],
+            command: Command::default(),
+            controller: None,
+            time: 0.0,
+        }
+    }
+
+    fn variable(kind: VarType, vr: u32) -> Option<Variable> {
+        let found = |name: &'static str, access| Some(Variable { name, access });
+        match kind {
+            VarType::Real => {
+                if let Some(i) = input_index(vr) {
+                    let name = MEASUREMENTS.iter().chain(&REFERENCES).nth(i)?;
+                    found(name, Access::Input)
+                } else if let Some(i) = setting_index(vr) {
+                    found(
+                        Settings::default().named().get(i)?.0,
+                        Access::TunableParameter,
+                    )
+                } else {
+                    let (name, _) = OUTPUTS.iter().find(|(_, r)| *r == vr)?;
+                    found(name, Access::CalculatedOutput)
+                }
+            }
+            VarType::Integer if vr == WAYPOINT_INDEX => {
+                found("waypoint_index", Access::CalculatedOutput)
+            }
+            VarType::Integer => {
+                let (name, _) = INTEGER_PARAMETERS.iter().find(|(_, r)| *r == vr)?;
+                found(name, Access::FixedParameter)
+            }
+            VarType::String => {
+                let (name, _) = STRING_PARAMETERS.iter().find(|(_, r)| *r == vr)?;
+                found(name, Access::FixedParameter)
+            }
+        }
+    }
+
+    fn get_real(&self, vr: u32) -> f64 {
+        if let Some(i) = input_index(vr) {
+            self.inputs.get(i).copied().unwrap_or(0.0)
+        } else if let Some(i) = setting_index(vr) {
+            self.settings.named().get(i).map_or(0.0, |(_, v)| *v)
+        } else {
+            output_value(&self.command, vr).unwrap_or(0.0)
+        }
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<Vec<String>, String> {
+        if let Some(slot) = input_index(vr).and_then(|i| self.inputs.get_mut(i)) {
+            *slot = value;
+        } else if let Some(i) = setting_index(vr) {
+            let mut trial = self.settings;
+            if let Some(slot) = setting_mut(&mut trial, i) {
+                *slot = value;
+            }
+            if self.controller.is_some() {
+                trial.validate()?;
+            }
+            self.settings = trial;
+        }
+        Ok(Vec::new())
+    }
+
+    fn get_integer(&self, vr: u32) -> i32 {
+        match vr {
+            WAYPOINT_INDEX => i32::try_from(self.command.waypoint_index).unwrap_or(i32::MAX),
+            301 => self.guidance,
+            302 => self.station_keeping,
+            _ => 0,
+        }
+    }
+
+    fn set_integer(&mut self, vr: u32, value: i32) {
+        match vr {
+            301 => self.guidance = value,
+            302 => self.station_keeping = value,
+            _ => {}
+        }
+    }
+
+    fn get_string(&self, vr: u32) -> String {
+        match vr {
+            401 => self.waypoints.clone(),
+            402 => self.waypoints_file.clone(),
+            _ => String::new(),
+        }
+    }
+
+    fn set_string(&mut self, vr: u32, value: &str) {
+        match vr {
+            401 => self.waypoints = value.to_string(),
+            402 => self.waypoints_file = value.to_string(),
+            _ => {}
+        }
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn setup_experiment(&mut self, start: f64, _tolerance: Option<f64>) {
+        self.time = start;
+    }
+
+    fn initialize(&mut self, resources: Option<&Path>) -> Result<Vec<String>, String> {
+        self.settings.validate()?;
+        let mode = self.mode(resources)?;
+        let mut warnings = Vec::new();
+        if matches!(mode, Mode::Manual)
+            && !(self.waypoints.trim().is_empty() && self.waypoints_file.trim().is_empty())
+        {
+            warnings.push(
+                "waypoints are ignored with guidance = 0 (set guidance = 1 to fly them)"
+                    .to_string(),
+            );
+        }
+        self.controller = Some(Controller::new(mode)?);
+        self.command = Command::default();
+        Ok(warnings)
+    }
+
+    fn step(&mut self, from: f64, dt: f64) -> Result<(), StepFailure> {
+        if let Some(controller) = &mut self.controller {
+            let [x, y, z, phi, theta, psi, u, v, w, p, q, r, z_ref, psi_ref, u_ref] = self.inputs;
+            let meas = Measurement {
+                eta: [x, y, z, phi, theta, psi],
+                nu: [u, v, w, p, q, r],
+            };
+            let refs = References {
+                z: z_ref,
+                psi: psi_ref,
+                u: u_ref,
+            };
+            self.command = controller.step(&self.settings, &meas, &refs, dt);
+            self.time = from + dt;
+        }
+        Ok(())
+    }
+
+    fn snapshot(&self) -> PidFmu {
+        self.clone()
+    }
+
+    fn restore(&mut self, snapshot: &PidFmu, initialized: bool) -> Result<(), String> {
+        if initialized && snapshot.controller.is_none() {
+            return Err("the state was saved after initialization but holds no controller".into());
+        }
+        *self = snapshot.clone();
+        if !initialized {
+            self.controller = None;
+        }
+        Ok(())
+    }
+
+    fn encode(s: &PidFmu, out: &mut Vec<u8>) {
+        let mut put = |v: f64| out.extend_from_slice(&v.to_le_bytes());
+        for (_, v) in s.settings.named() {
+            put(v);
+        }
+        for v in s.inputs {
+            put(v);
+        }
+        let c = &s.command;
+        for v in [
+            c.u[0],
+            c.u[1],
+            c.u[2],
+            c.psi_d,
+            c.z_d,
+            c.u_d,
+            c.cross_track_error,
+        ] {
+            put(v);
+        }
+        put(c.waypoint_index as f64);
+        put(s.time);
+        put(f64::from(s.guidance));
+        put(f64::from(s.station_keeping));
+        match &s.controller {
+            None => put(-1.0),
+            Some(controller) => {
+                let waypoints: &[[f64; 3]] = match controller.mode() {
+                    Mode::Manual => &[],
+                    Mode::Guidance { waypoints, .. } => waypoints,
+                };
+                put(waypoints.len() as f64);
+                for w in waypoints {
+                    w.iter().for_each(|&v| put(v));
+                }
+                for v in controller.state().to_values() {
+                    put(v);
+                }
+            }
+        }
+        for text in [&s.waypoints, &s.waypoints_file] {
+            out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+            out.extend_from_slice(text.as_bytes());
+        }
+    }
+
+    fn decode(bytes: &[u8]) -> Result<PidFmu, String> {
+        let mut r = Reader { bytes, at: 0 };
+        let mut s = PidFmu::new();
+        for i in 0..SETTINGS {
+            let v = r.real()?;
+            if let Some(slot) = setting_mut(&mut s.settings, i) {
+                *slot = v;
+            }
+        }
+        s.settings
+            .validate()
+            .map_err(|e| format!("the serialized state has invalid settings: {e}"))?;
+        for slot in s.inputs.iter_mut() {
+            *slot = r.real()?;
+        }
+        s.command = Command {
+            u: [r.real()?, r.real()?, r.real()?],
+            psi_d: r.real()?,
+            z_d: r.real()?,
+            u_d: r.real()?,
+            cross_track_error: r.real()?,
+            waypoint_index: r.count()?,
+        };
+        s.time = r.real()?;
+        s.guidance = r.small_int()?;
+        s.station_keeping = r.small_int()?;
+        let controller = r.real()?;
+        if controller != -1.0 {
+            let n = whole(controller)?;
+            let mut waypoints = Vec::with_capacity(n.min(1 << 16));
+            for _ in 0..n {
+                waypoints.push([r.real()?, r.real()?, r.real()?]);
+            }
+            let mut values = [0.0; STATE_VALUES];
+            for v in values.iter_mut() {
+                *v = r.real()?;
+            }
+            let mode = match (s.guidance, s.station_keeping) {
+                (0, _) if waypoints.is_empty() => Mode::Manual,
+                (1, k @ (0 | 1)) => Mode::Guidance {
+                    waypoints,
+                    station_keeping: k == 1,
+                },
+                _ => return Err("the serialized state's guidance settings are inconsistent".into()),
+            };
+            let mut controller = Controller::new(mode)?;
+            controller.set_state(ControllerState::from_values(&values)?)?;
+            s.controller = Some(controller);
+        }
+        s.waypoints = r.text()?;
+        s.waypoints_file = r.text()?;
+        if r.at != bytes.len() {
+            return Err("the serialized state has trailing bytes".into());
+        }
+        Ok(s)
+    }
+}
+
+/// A whole, non-negative count stored as `f64`.
+fn whole(v: f64) -> Result<usize, String> {
+    if v >= 0.0 && v.fract() == 0.0 && v <= f64::from(u32::MAX) {
+        Ok(v as usize)
+    } else {
+        Err(format!(
+            "the serialized state holds {v} where a count belongs"
+        ))
+    }
+}
+
+/// Reads the values of [`PidFmu::encode`] in order, refusing truncation
+/// and non-finite numbers.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], String> {
+        let slice = self
+            .bytes
+            .get(self.at..self.at + n)
+            .ok_or_else(|| "the serialized state is truncated".to_string())?;
+        self.at += n;
+        Ok(slice)
+    }
+
+    fn real(&mut self) -> Result<f64, String> {
+        let b: [u8; 8] = self
+            .take(8)?
+            .try_into()
+            .map_err(|_| "the serialized state is truncated".to_string())?;
+        let v = f64::from_le_bytes(b);
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err("the serialized state holds a non-finite value".to_string())
+        }
+    }
+
+    fn count(&mut self) -> Result<usize, String> {
+        let v = self.real()?;
+        whole(v)
+    }
+
+    fn small_int(&mut self) -> Result<i32, String> {
+        let v = self.real()?;
+        if v.fract() == 0.0 && v.abs() <= f64::from(i32::MAX) {
+            Ok(v as i32)
+        } else {
+            Err(format!(
+                "the serialized state holds {v} where an Integer belongs"
+            ))
+        }
+    }
+
+    fn text(&mut self) -> Result<String, String> {
+        let b: [u8; 4] = self
+            .take(4)?
+            .try_into()
+            .map_err(|_| "the serialized state is truncated".to_string())?;
+        let n = u32::from_le_bytes(b) as usize;
+        let raw = self.take(n)?;
+        String::from_utf8(raw.to_vec())
+            .map_err(|_| "the serialized state holds a string that is not UTF-8".to_string())
+    }
+}

@@ -1,0 +1,481 @@
+//! The controller FMU as an importer sees it: `target/<profile>/libamc_rov_pid.so`
+//! loaded with `libloading` through the loader shared with the plant's
+//! tests (`tests/loader`), every call made through the C function pointers.
+//!
+//! These are the plant's hardening checks, applied to the controller: the
+//! model description and the binary agree on every variable; the calling
+//! sequence, NULL pointers, unknown value references, non-finite values,
+//! fixed parameters after initialization, bad waypoints and bad gains are
+//! refused with a log line that names the problem, leaving the instance
+//! unchanged and usable; FMU states round-trip (also serialized, across
+//! instances) and corrupt ones are refused; a long random call sequence
+//! never crashes the host.
+//!
+//! Build the library first: `cargo build --release -p amc_rov_pid` for
+//! `cargo test --release`.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+#[path = "../../tests/loader/mod.rs"]
+mod loader;
+
+use loader::*;
+use std::ffi::{c_char, CString};
+use std::ptr::{null, null_mut};
+
+const MEASUREMENTS: [&str; 12] = [
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+];
+const COMMANDS: [&str; 3] = ["u1", "u2", "u3"];
+
+fn assert_error(fmu: &Fmu, parts: &[&str]) {
+    assert!(
+        fmu.importer.error_with(parts).is_some(),
+        "no error log containing {parts:?}; the log holds {:#?}",
+        fmu.importer.entries()
+    );
+}
+
+fn value(fmu: &Fmu, name: &str) -> f64 {
+    let (status, v) = fmu.get(&[vr(name)]);
+    assert_eq!(status, OK, "fmi2GetReal({name})");
+    v[0]
+}
+
+fn cstr(s: &str) -> CString {
+    CString::new(s).unwrap()
+}
+
+/// A controller set up for LOS guidance through `waypoints`, initialized.
+fn guided(name: &str, waypoints: &str) -> Fmu {
+    let fmu = Fmu::new(name);
+    assert_eq!(fmu.set_int(vr("guidance"), 1), OK);
+    assert_eq!(fmu.set_str(vr("waypoints"), Some(&cstr(waypoints))), OK);
+    fmu.initialize();
+    fmu
+}
+
+/// Feeds a measurement and steps once.
+fn feed(fmu: &Fmu, t: f64, h: f64, eta_nu: [f64; 12]) -> i32 {
+    assert_eq!(fmu.set(&vrs(&MEASUREMENTS), &eta_nu), OK);
+    fmu.step(t, h)
+}
+
+/// A pseudo-random but reproducible measurement.
+fn measurement(k: usize) -> [f64; 12] {
+    let t = k as f64 * 0.02;
+    [
+        0.3 * t,
+        0.1 * (0.3 * t).sin(),
+        1.0 + 0.2 * (0.5 * t).cos(),
+        0.01,
+        -0.02,
+        0.4 * (0.2 * t).sin(),
+        0.25,
+        0.01,
+        0.02 * t.cos(),
+        0.0,
+        0.0,
+        0.05 * t.sin(),
+    ]
+}
+
+#[test]
+fn the_model_description_and_the_binary_agree_on_every_variable() {
+    let fmu = Fmu::new("description");
+    assert_eq!(fmu.setup(0.0, None), OK);
+    assert_eq!(fmu.enter(), OK);
+    let vars = variables();
+    assert_eq!(vars.len(), 42, "the interface has 42 variables");
+    for v in vars {
+        match v.kind.as_str() {
+            "Real" => {
+                let got = value(&fmu, &v.name);
+                match v.start {
+                    Some(start) => assert_eq!(got, start, "{}: start value", v.name),
+                    None => assert_eq!(got, 0.0, "{}: output before the first step", v.name),
+                }
+            }
+            "Integer" => {
+                let (status, got) = fmu.get_int(v.vr);
+                assert_eq!(status, OK, "{}", v.name);
+                assert_eq!(f64::from(got), v.start.unwrap_or(0.0), "{}", v.name);
+            }
+            "String" => {
+                let (status, got) = fmu.get_str(v.vr);
+                assert_eq!((status, got.as_deref()), (OK, Some("")), "{}", v.name);
+            }
+            other => panic!("{}: unexpected type {other}", v.name),
+        }
+    }
+    // No value reference is answered that the description does not declare.
+    for probe in 0..1000u32 {
+        let declared = |kind: &str| vars.iter().any(|v| v.vr == probe && v.kind == kind);
+        let (real, _) = fmu.get(&[probe]);
+        let (int, _) = fmu.get_int(probe);
+        let (string, _) = fmu.get_str(probe);
+        assert_eq!(real == OK, declared("Real"), "Real vr {probe}");
+        assert_eq!(int == OK, declared("Integer"), "Integer vr {probe}");
+        assert_eq!(string == OK, declared("String"), "String vr {probe}");
+    }
+    // Inputs named like the plant's outputs, outputs like the plant's inputs.
+    for name in MEASUREMENTS {
+        assert_eq!(var(name).causality, "input", "{name}");
+    }
+    for name in COMMANDS {
+        assert_eq!(var(name).causality, "output", "{name}");
+    }
+}
+
+#[test]
+fn causality_and_variability_are_enforced_after_initialization() {
+    let fmu = Fmu::new("access");
+    fmu.initialize();
+    for v in variables() {
+        let status = match v.kind.as_str() {
+            "Real" => {
+                let before = value(&fmu, &v.name);
+                let status = fmu.set(&[v.vr], &[before]);
+                assert_eq!(value(&fmu, &v.name), before, "{}", v.name);
+                status
+            }
+            "Integer" => fmu.set_int(v.vr, v.start.unwrap_or(0.0) as i32),
+            _ => fmu.set_str(v.vr, Some(&cstr(""))),
+        };
+        let settable = v.causality == "input" || v.variability == "tunable";
+        assert_eq!(
+            status == OK,
+            settable,
+            "{} ({}, {})",
+            v.name,
+            v.causality,
+            v.variability
+        );
+        if !settable {
+            assert_error(&fmu, &[&v.name]);
+        }
+    }
+}
+
+#[test]
+fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
+    let fmu = Fmu::new("sequence");
+    assert_eq!(fmu.step(0.0, 0.02), ERROR);
+    assert_error(&fmu, &["fmi2DoStep", "Instantiated"]);
+    let (status, _) = fmu.get(&[vr("u1")]);
+    assert_eq!(status, ERROR);
+    assert_eq!(fmu.exit(), ERROR);
+    assert_error(&fmu, &["fmi2ExitInitializationMode"]);
+    fmu.initialize();
+    assert_eq!(fmu.setup(0.0, None), ERROR);
+
+    let api = api();
+    let one = vr("x");
+    let mut v = 0.0;
+    // SAFETY: NULL instance and NULL arrays are the arguments under test;
+    // the other pointers are valid for one element.
+    unsafe {
+        assert_eq!((api.do_step)(null_mut(), 0.0, 0.02, TRUE), ERROR);
+        assert_eq!((api.get_real)(null_mut(), &one, 1, &mut v), ERROR);
+        (api.free_instance)(null_mut());
+        assert_eq!((api.get_real)(fmu.c, null(), 1, &mut v), ERROR);
+        assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
+        assert_eq!((api.get_real)(fmu.c, null(), 0, null_mut()), OK);
+    }
+    assert_error(&fmu, &["fmi2GetReal", "NULL"]);
+    // Still usable.
+    assert_eq!(feed(&fmu, 0.0, 0.02, measurement(0)), OK);
+}
+
+#[test]
+fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged() {
+    let fmu = Fmu::new("values");
+    fmu.initialize();
+    assert_eq!(fmu.set(&[vr("z_ref"), 9999], &[2.0, 1.0]), ERROR);
+    assert_error(&fmu, &["fmi2SetReal", "9999"]);
+    assert_eq!(value(&fmu, "z_ref"), 0.0, "a refused call set z_ref");
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert_eq!(fmu.set(&[vr("psi")], &[bad]), ERROR);
+        assert_eq!(fmu.set(&[vr("Kp_z")], &[bad]), ERROR);
+    }
+    assert_error(&fmu, &["fmi2SetReal", "psi", "NaN"]);
+    assert_eq!(value(&fmu, "psi"), 0.0);
+    let mut flag = 0;
+    // SAFETY: `flag` is writable; the vr is the argument under test.
+    let status = unsafe { (api().get_boolean)(fmu.c, &vr("x"), 1, &mut flag) };
+    assert_eq!(status, ERROR, "there are no Boolean variables");
+}
+
+#[test]
+fn invalid_gains_are_refused_naming_the_parameter() {
+    // Before initialization: refused at fmi2ExitInitializationMode, fixable.
+    let fmu = Fmu::new("gains");
+    assert_eq!(fmu.set(&[vr("Kp_z")], &[-1.0]), OK);
+    assert_eq!(fmu.setup(0.0, None), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), ERROR);
+    assert_error(&fmu, &["fmi2ExitInitializationMode", "Kp_z"]);
+    assert_eq!(fmu.set(&[vr("Kp_z")], &[30.0]), OK);
+    assert_eq!(fmu.exit(), OK);
+
+    // After initialization: tunable, but refused atomically if invalid.
+    fmu.importer.clear();
+    let names = ["Kp_psi", "u_max"];
+    let before: Vec<f64> = names.iter().map(|n| value(&fmu, n)).collect();
+    assert_eq!(fmu.set(&vrs(&names), &[3.0, 0.0]), ERROR);
+    assert_error(&fmu, &["fmi2SetReal", "u_max"]);
+    let after: Vec<f64> = names.iter().map(|n| value(&fmu, n)).collect();
+    assert_eq!(
+        after, before,
+        "a refused change of two gains applied one of them"
+    );
+    assert_eq!(fmu.set(&vrs(&names), &[3.0, 10.0]), OK);
+    assert_eq!(value(&fmu, "u_max"), 10.0);
+}
+
+#[test]
+fn bad_guidance_settings_are_refused_at_initialization_naming_the_problem() {
+    let cases: [(i32, &str, &str, &[&str]); 5] = [
+        (1, "", "", &["guidance = 1 needs waypoints"]),
+        (1, "0,0,1;5,abc,1", "", &["waypoint 2", "abc"]),
+        (1, "0,0", "", &["waypoint 1", "2 coordinates"]),
+        (
+            1,
+            "",
+            "no_such_file.csv",
+            &["waypoints_file", "no_such_file.csv"],
+        ),
+        (2, "", "", &["guidance = 2"]),
+    ];
+    for (guidance, waypoints, file, parts) in cases {
+        let fmu = Fmu::new("guidance");
+        assert_eq!(fmu.set_int(vr("guidance"), guidance), OK);
+        assert_eq!(fmu.set_str(vr("waypoints"), Some(&cstr(waypoints))), OK);
+        assert_eq!(fmu.set_str(vr("waypoints_file"), Some(&cstr(file))), OK);
+        assert_eq!(fmu.setup(0.0, None), OK);
+        assert_eq!(fmu.enter(), OK);
+        assert_eq!(fmu.exit(), ERROR, "{parts:?}");
+        assert_error(&fmu, parts);
+        // Fixable in initialization mode.
+        assert_eq!(fmu.set_int(vr("guidance"), 1), OK);
+        assert_eq!(fmu.set_str(vr("waypoints"), Some(&cstr("1,0,1"))), OK);
+        assert_eq!(fmu.exit(), OK, "{parts:?}");
+    }
+    let fmu = Fmu::new("null string");
+    assert_eq!(fmu.set_str(vr("waypoints"), None), ERROR);
+    assert_error(&fmu, &["fmi2SetString", "waypoints", "NULL"]);
+}
+
+#[test]
+fn the_waypoint_file_in_the_resources_is_flown() {
+    let fmu = Fmu::new("file");
+    assert_eq!(fmu.set_int(vr("guidance"), 1), OK);
+    assert_eq!(
+        fmu.set_str(vr("waypoints_file"), Some(&cstr("survey_10x6.csv"))),
+        OK
+    );
+    fmu.initialize();
+    // At the first waypoint (0, 0, 1.5): it is reached at once, the vehicle
+    // steers to the second (10, 0, 1.5) straight north.
+    assert_eq!(feed(&fmu, 0.0, 0.02, [0.0; 12]), OK);
+    let (status, index) = fmu.get_int(vr("waypoint_index"));
+    assert_eq!((status, index), (OK, 1));
+    assert_eq!(value(&fmu, "z_d"), 1.5);
+    assert!(
+        value(&fmu, "psi_d").abs() < 1e-12,
+        "psi_d = {}",
+        value(&fmu, "psi_d")
+    );
+    assert!(
+        value(&fmu, "u3") > 0.0,
+        "the vertical thruster pushes down toward 1.5 m"
+    );
+}
+
+#[test]
+fn manual_references_drive_the_thrusters_with_the_signs_of_the_plant() {
+    let fmu = Fmu::new("signs");
+    fmu.initialize();
+    assert_eq!(
+        fmu.set(&vrs(&["z_ref", "psi_ref", "u_ref"]), &[2.0, 0.5, 0.3]),
+        OK
+    );
+    assert_eq!(feed(&fmu, 0.0, 0.02, [0.0; 12]), OK);
+    let u: Vec<f64> = COMMANDS.iter().map(|n| value(&fmu, n)).collect();
+    assert!(u[2] > 0.0, "deeper reference: u3 = {} must push down", u[2]);
+    assert!(
+        u[0] > u[1],
+        "starboard turn: u1 = {} must exceed u2 = {}",
+        u[0],
+        u[1]
+    );
+    assert!(
+        u[0] + u[1] > 0.0,
+        "forward reference: common mode {} > 0",
+        u[0] + u[1]
+    );
+    for x in &u {
+        assert!(x.abs() <= 12.0, "{u:?} exceeds u_max");
+    }
+}
+
+#[test]
+fn fmu_states_reproduce_the_run_also_serialized_into_another_instance() {
+    let a = guided("a", "0,0,1;10,0,1;10,4,1");
+    let mut t = 0.0;
+    for k in 0..50 {
+        assert_eq!(feed(&a, t, 0.02, measurement(k)), OK);
+        t += 0.02;
+    }
+    let mut state = null_mut();
+    assert_eq!(a.get_state(&mut state), OK);
+    let bytes = a.serialize(state).expect("serialized");
+    let outputs = ["u1", "u2", "u3", "psi_d", "z_d", "u_d", "cross_track_error"];
+    let run = |fmu: &Fmu, t0: f64| -> Vec<u64> {
+        let mut out = Vec::new();
+        let mut t = t0;
+        for k in 50..150 {
+            assert_eq!(feed(fmu, t, 0.02, measurement(k)), OK);
+            t += 0.02;
+            out.extend(outputs.iter().map(|n| value(fmu, n).to_bits()));
+            out.push(fmu.get_int(vr("waypoint_index")).1 as u64);
+        }
+        out
+    };
+    let first = run(&a, t);
+    assert_eq!(a.set_state(state), OK);
+    assert_eq!(
+        run(&a, t),
+        first,
+        "fmi2SetFMUstate did not reproduce the run"
+    );
+
+    let b = Fmu::new("b");
+    let mut restored = null_mut();
+    assert_eq!(b.deserialize(&bytes, &mut restored), OK);
+    assert_eq!(b.set_state(restored), OK);
+    let (_, waypoints) = b.get_str(vr("waypoints"));
+    assert_eq!(waypoints.as_deref(), Some("0,0,1;10,0,1;10,4,1"));
+    assert_eq!(
+        run(&b, t),
+        first,
+        "the serialized state did not reproduce the run"
+    );
+    assert_eq!(b.free_state(&mut restored), OK);
+    assert_eq!(a.free_state(&mut state), OK);
+}
+
+#[test]
+fn corrupt_or_foreign_fmu_states_are_refused() {
+    let fmu = guided("bytes", "0,0,1;5,5,1");
+    assert_eq!(feed(&fmu, 0.0, 0.02, measurement(3)), OK);
+    let mut state = null_mut();
+    assert_eq!(fmu.get_state(&mut state), OK);
+    let good = fmu.serialize(state).expect("serialized");
+    let fingerprint = fmu.fingerprint();
+    for i in 0..good.len() {
+        for bit in [0, 3, 7] {
+            let mut bad = good.clone();
+            bad[i] ^= 1 << bit;
+            let mut slot = null_mut();
+            assert_eq!(
+                fmu.deserialize(&bad, &mut slot),
+                ERROR,
+                "flip {bit} of byte {i}"
+            );
+            assert!(slot.is_null());
+        }
+    }
+    for n in [0, 1, 23, good.len() / 2, good.len() - 1] {
+        let mut slot = null_mut();
+        assert_eq!(
+            fmu.deserialize(&good[..n], &mut slot),
+            ERROR,
+            "truncated to {n}"
+        );
+    }
+    assert_error(&fmu, &["fmi2DeSerializeFMUstate"]);
+    // A pointer that is not one of its states.
+    let mut foreign = 0x1234_usize as FmuState;
+    assert_eq!(fmu.set_state(foreign), ERROR);
+    assert_eq!(fmu.free_state(&mut foreign), ERROR);
+    // A too small buffer.
+    let mut small = vec![0u8; good.len() - 1];
+    // SAFETY: `small` holds `len - 1` writable bytes.
+    let status = unsafe {
+        (api().serialize_fmu_state)(
+            fmu.c,
+            state,
+            small.as_mut_ptr().cast::<c_char>(),
+            small.len(),
+        )
+    };
+    assert_eq!(status, ERROR);
+    assert_eq!(
+        fmu.fingerprint(),
+        fingerprint,
+        "a refusal changed the instance"
+    );
+    assert_eq!(fmu.free_state(&mut state), OK);
+}
+
+#[test]
+fn a_long_random_call_sequence_never_takes_the_host_down() {
+    let mut rng = Lcg(0xc0_ffee);
+    let mut statuses = [0usize; 6];
+    for round in 0..20 {
+        let fmu = Fmu::new("random");
+        let mut t = 0.0;
+        for _ in 0..300 {
+            let pick = rng.next_byte();
+            let x = f64::from(rng.next_byte()) - 128.0;
+            let vr_any = u32::from(rng.next_byte()) * 2;
+            let status = match pick % 12 {
+                0 => fmu.setup(t, None),
+                1 => fmu.enter(),
+                2 => fmu.exit(),
+                3 => {
+                    let s = fmu.step(t, 0.02 * (1.0 + f64::from(pick % 3)));
+                    if s == OK {
+                        t = fmu.time().unwrap_or(t);
+                    }
+                    s
+                }
+                4 => fmu.set(&[vr_any], &[x]),
+                5 => fmu.get(&[vr_any]).0,
+                6 => fmu.set_int(vr("guidance"), i32::from(pick % 3)),
+                7 => fmu.set_str(
+                    vr("waypoints"),
+                    Some(&cstr(&format!("{x},1,{};0,0,1", x / 7.0))),
+                ),
+                8 => fmu.set(&vrs(&MEASUREMENTS), &measurement(pick as usize)),
+                9 => fmu.terminate(),
+                10 if round % 2 == 0 => {
+                    t = 0.0;
+                    fmu.reset()
+                }
+                _ => fmu.set(&[vr("los_lookahead")], &[x]),
+            };
+            assert!((0..=5).contains(&status), "status {status}");
+            statuses[status as usize] += 1;
+            // Every output is finite whenever it can be read.
+            let (s, values) = fmu.get(&vrs(&["u1", "u2", "u3", "u_max"]));
+            if s == OK {
+                let limit = values[3];
+                assert!(
+                    values[..3]
+                        .iter()
+                        .all(|v| v.is_finite() && v.abs() <= limit.max(0.0)),
+                    "{values:?}"
+                );
+            }
+        }
+    }
+    assert!(
+        statuses[OK as usize] > 1000,
+        "too few successful calls: {statuses:?}"
+    );
+    assert!(
+        statuses[ERROR as usize] > 100,
+        "too few refusals exercised: {statuses:?}"
+    );
+}
