@@ -1,5 +1,6 @@
 # Two commands do everything on a machine with only Rust and python3:
-#   make demo   build the FMU, fly the paper's manoeuvres through fmpy, write CSV + PNG to out/
+#   make demo   build the FMUs, fly the paper's manoeuvres and the closed-loop
+#               missions (fmpy and libcosim), write CSV + PNG to out/
 #   make test   every test (Rust unit/integration, C header check, fmpy tests)
 #   make scaling  measure sweep throughput (serial, Dask 1 and 2 workers), write docs/scaling.md
 
@@ -9,6 +10,12 @@ FMU     := dist/amc_rov_iv.fmu
 SO      := target/release/libamc_rov_iv.so
 HEADER  := dist/amc_rov_iv.h
 ROV     := target/release/rov
+# The controller FMU and the closed-loop system (issue 6)
+PID_FMU    := dist/amc_rov_pid.fmu
+PID_SO     := target/release/libamc_rov_pid.so
+PID_HEADER := dist/amc_rov_pid.h
+SSP        := dist/rov_closed_loop.ssp
+XTASK      := cargo run --release --quiet -p xtask --
 # Monte-Carlo sweep of surge + turn on a Dask LocalCluster: out/sweep/*.parquet, *.png
 SWEEP_DEMO := PYTHONPATH=python $(PY) -m amc_rov.sweep examples/sweep_demo.toml --out out/sweep
 
@@ -22,21 +29,34 @@ $(VENV)/.installed: requirements.txt
 	touch $@
 
 $(SO): FORCE
-	cargo build --release --lib
+	cargo build --release -p amc_rov_iv --lib
 
 $(FMU): $(SO) FORCE
-	cargo run --release --quiet -p xtask -- package --lib $(SO) --out $(FMU)
+	$(XTASK) package --lib $(SO) --out $(FMU)
+
+$(PID_SO): FORCE
+	cargo build --release -p amc_rov_pid --lib
+
+$(PID_FMU): $(PID_SO) FORCE
+	$(XTASK) package --lib $(PID_SO) --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --out $(PID_FMU)
+
+$(PID_HEADER): FORCE
+	$(XTASK) header --crate-dir controller --package amc_rov_pid --out $(PID_HEADER)
+
+$(SSP): $(FMU) $(PID_FMU) FORCE
+	$(XTASK) ssp --ssd ssp/SystemStructure.ssd --fmu $(FMU) --fmu $(PID_FMU) --out $(SSP)
 
 $(ROV): FORCE
 	cargo build --release -p rov-cli --bin rov
 
 $(HEADER): FORCE
-	cargo run --release --quiet -p xtask -- header --out $(HEADER)
+	$(XTASK) header --out $(HEADER)
 
-fmu: $(FMU) $(HEADER)
+fmu: $(FMU) $(HEADER) $(PID_FMU) $(PID_HEADER) $(SSP)
 
 demo: fmu $(VENV)/.installed
 	$(PY) examples/manoeuvres.py --fmu $(FMU) --out out
+	PYTHONPATH=python $(PY) examples/missions.py --ssp $(SSP) --out out/missions
 	$(SWEEP_DEMO)
 
 sweep-demo: fmu $(VENV)/.installed
