@@ -32,7 +32,7 @@ use super::pid::limit_symmetric;
 /// Distance [m] to the station-keeping point inside which the heading
 /// reference is held instead of following the bearing, whose direction is
 /// undefined at the point itself and swings quickly close to it.
-pub const HOLD_RADIUS: f64 = 0.1;
+pub const HOLD_RADIUS: f64 = 0.05;
 
 /// The guidance parameters (a subset of the controller settings).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -86,23 +86,62 @@ pub fn ilos_integral_rate(e: f64, e_int: f64, lookahead: f64, ki: f64) -> f64 {
     }
 }
 
-/// The ILOS integral to start a new segment with: the crab angle
-/// `β = atan(K_i e_int)` compensates a cross current `c⊥ = U sin β`; assuming
-/// the current has no component along the old path and the speed stays the
-/// same, its cross component on the new segment is `c⊥ cos(π_p,new − π_p,old)`,
-/// and the integral that gives the matching crab is returned. 0 when
-/// `K_i ≤ 0`. (An initial value only: the ILOS dynamics correct it.)
-pub fn ilos_integral_after_switch(e_int: f64, ki: f64, pi_old: f64, pi_new: f64) -> f64 {
-    if ki <= 0.0 {
-        return 0.0;
-    }
-    let sin_beta = (ki * e_int).atan().sin() * (pi_new - pi_old).cos();
-    let next = sin_beta.asin().tan() / ki;
-    if next.is_finite() {
-        next
+/// The crab-angle sine `sin β`, `β = atan(K_i e_int)`, that the ILOS
+/// integral holds at zero cross-track error; 0 when `K_i ≤ 0`.
+pub fn ilos_crab_sine(e_int: f64, ki: f64) -> f64 {
+    if ki > 0.0 {
+        (ki * e_int).atan().sin()
     } else {
         0.0
     }
+}
+
+/// The largest |sin β| a carried-over drift estimate may ask of a new
+/// segment (β ≈ 72°), so that the ILOS integral stays finite.
+const MAX_CRAB_SINE: f64 = 0.95;
+
+/// Carries the ILOS state across a waypoint switch.
+///
+/// On a segment with unit normal `n = (−sin π_p, cos π_p)` (the `e > 0`
+/// side) the integral holds the crab `β` that cancels the cross current,
+/// `sin β ≈ c·n / U`. The `drift` vector (NED, ≈ c/U) keeps what every
+/// segment flown so far has told about the current: on leaving a segment of
+/// angle `pi_old` its normal component is replaced by that segment's
+/// `sin β` (skipped when `old_valid` is false, for a segment of zero
+/// length); the new segment's integral then starts at the crab its normal
+/// component asks for. So in a lawnmower the crab learnt on one long leg is
+/// not lost on the short leg along the current, and the next long leg
+/// starts with the mirrored crab. An extension of the book's ILOS, which
+/// restarts the integral: only the initial value changes, the ILOS
+/// dynamics correct it. Returns `(drift, e_int)` for the new segment.
+pub fn carry_over_switch(
+    drift: [f64; 2],
+    crab_sine_old: f64,
+    pi_old: f64,
+    old_valid: bool,
+    pi_new: f64,
+    ki: f64,
+) -> ([f64; 2], f64) {
+    let mut d = drift;
+    if old_valid {
+        let (s, c) = pi_old.sin_cos();
+        let n = [-s, c];
+        let known = d[0] * n[0] + d[1] * n[1];
+        d = [
+            d[0] + (crab_sine_old - known) * n[0],
+            d[1] + (crab_sine_old - known) * n[1],
+        ];
+    }
+    if !(d[0].is_finite() && d[1].is_finite()) {
+        d = [0.0, 0.0];
+    }
+    if ki <= 0.0 {
+        return (d, 0.0);
+    }
+    let (s, c) = pi_new.sin_cos();
+    let sin_beta = limit_symmetric(-s * d[0] + c * d[1], MAX_CRAB_SINE);
+    let e_int = sin_beta.asin().tan() / ki;
+    (d, if e_int.is_finite() { e_int } else { 0.0 })
 }
 
 /// Whether the vehicle at `pos` has finished the segment from `from` to
@@ -154,6 +193,9 @@ pub struct GuidanceState {
     pub target: usize,
     /// The ILOS integral state `e_int` [s].
     pub ilos_integral: f64,
+    /// Drift estimate (≈ current / speed, NED) carried across waypoint
+    /// switches, see [`carry_over_switch`].
+    pub drift: [f64; 2],
     /// Heading reference kept when no bearing or path defines one [rad].
     pub held_heading: f64,
 }
@@ -175,7 +217,7 @@ pub struct GuidanceOutput {
 }
 
 /// Moves the target on past every finished segment, carrying the ILOS
-/// integral over with [`ilos_integral_after_switch`].
+/// ILOS state over with [`carry_over_switch`].
 fn advance_target(
     state: &mut GuidanceState,
     waypoints: &[[f64; 3]],
@@ -187,18 +229,18 @@ fn advance_target(
         if !segment_finished(pos, state.segment_start, to, params.acceptance_radius) {
             break;
         }
-        let pi_old = path_tangential_angle(state.segment_start, to);
+        let from = state.segment_start;
+        let pi_old = path_tangential_angle(from, to);
+        let old_valid = (to[0] - from[0]).hypot(to[1] - from[1]) > 0.0;
+        let crab_sine = ilos_crab_sine(state.ilos_integral, params.ki);
         state.segment_start = to;
         state.target += 1;
-        state.ilos_integral = match waypoints.get(state.target) {
-            Some(next) => ilos_integral_after_switch(
-                state.ilos_integral,
-                params.ki,
-                pi_old,
-                path_tangential_angle(to, [next[0], next[1]]),
-            ),
-            None => 0.0,
+        let pi_new = match waypoints.get(state.target) {
+            Some(next) => path_tangential_angle(to, [next[0], next[1]]),
+            None => pi_old,
         };
+        (state.drift, state.ilos_integral) =
+            carry_over_switch(state.drift, crab_sine, pi_old, old_valid, pi_new, params.ki);
     }
 }
 
@@ -223,6 +265,7 @@ pub fn guide(
             segment_start: pos,
             target: 0,
             ilos_integral: 0.0,
+            drift: [0.0, 0.0],
             held_heading: ssa(psi),
         };
     }
@@ -416,14 +459,21 @@ mod tests {
     }
 
     #[test]
-    fn ilos_integral_carries_the_crab_over_a_switch() {
-        // Reversing the path flips the needed crab; a perpendicular new
-        // segment needs none; K_i = 0 gives 0.
+    fn drift_estimate_carries_the_crab_over_a_switch() {
+        let ki = 0.2;
         let e_int = 3.0;
-        let flipped = ilos_integral_after_switch(e_int, 0.2, 0.0, PI);
-        assert!((flipped + e_int).abs() < 1e-9, "{flipped}");
-        assert!(ilos_integral_after_switch(e_int, 0.2, 0.0, FRAC_PI_2).abs() < 1e-9);
-        assert_eq!(ilos_integral_after_switch(e_int, 0.0, 0.0, PI), 0.0);
+        let sb = ilos_crab_sine(e_int, ki);
+        // North leg → east leg (along the current): no crab needed there...
+        let (d, e1) = carry_over_switch([0.0, 0.0], sb, 0.0, true, FRAC_PI_2, ki);
+        assert!((d[1] - sb).abs() < 1e-12 && d[0].abs() < 1e-12, "{d:?}");
+        assert!(e1.abs() < 1e-9, "{e1}");
+        // ...and after it the south leg starts with the mirrored crab.
+        let (_, e2) = carry_over_switch(d, ilos_crab_sine(e1, ki), FRAC_PI_2, true, PI, ki);
+        assert!((e2 + e_int).abs() < 1e-9, "{e2}");
+        // K_i = 0 gives 0; a zero-length old segment teaches nothing.
+        assert_eq!(carry_over_switch(d, sb, 0.0, true, PI, 0.0).1, 0.0);
+        let (d0, _) = carry_over_switch([0.0, 0.0], 0.9, 0.0, false, PI, ki);
+        assert_eq!(d0, [0.0, 0.0]);
         assert!(ilos_integral_rate(0.0, 0.0, 0.0, 1.0) == 0.0);
     }
 }

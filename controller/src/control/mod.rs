@@ -60,21 +60,21 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Self {
         Settings {
-            kp_z: 40.0,
+            kp_z: 80.0,
             ki_z: 4.0,
             kd_z: 20.0,
-            kp_psi: 8.0,
-            ki_psi: 0.5,
-            kd_psi: 4.0,
+            kp_psi: 16.0,
+            ki_psi: 0.1,
+            kd_psi: 8.0,
             kp_u: 40.0,
             ki_u: 40.0,
             kd_u: 0.0,
             u_max: 12.0,
             cruise_speed: 0.25,
-            los_lookahead: 2.0,
-            los_ki: 0.1,
+            los_lookahead: 0.5,
+            los_ki: 0.3,
             acceptance_radius: 0.5,
-            station_gain: 0.5,
+            station_gain: 0.3,
         }
     }
 }
@@ -195,7 +195,7 @@ pub struct Command {
 }
 
 /// Number of values in [`ControllerState::to_values`].
-pub const STATE_VALUES: usize = 11;
+pub const STATE_VALUES: usize = 13;
 
 /// The largest waypoint index a serialized state may hold.
 const MAX_INDEX: f64 = u32::MAX as f64;
@@ -238,7 +238,8 @@ fn read_flag(name: &str, v: f64) -> Result<bool, String> {
 impl ControllerState {
     /// All values as one flat list: depth, heading, speed integrals;
     /// previous-surge flag and value; guidance started flag, segment start x
-    /// and y, target index, ILOS integral, held heading.
+    /// and y, target index, ILOS integral, drift estimate north and east,
+    /// held heading.
     pub fn to_values(&self) -> [f64; STATE_VALUES] {
         let g = &self.guidance;
         [
@@ -252,6 +253,8 @@ impl ControllerState {
             g.segment_start[1],
             g.target as f64,
             g.ilos_integral,
+            g.drift[0],
+            g.drift[1],
             g.held_heading,
         ]
     }
@@ -264,7 +267,7 @@ impl ControllerState {
         if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(format!("controller state: value {i} = {v} is not finite"));
         }
-        let [z_i, psi_i, u_i, has_prev, prev, started, sx, sy, target, e_int, held] = *values;
+        let [z_i, psi_i, u_i, has_prev, prev, started, sx, sy, target, e_int, dn, de, held] = *values;
         if !(0.0..=MAX_INDEX).contains(&target) || target.fract() != 0.0 {
             return Err(format!(
                 "controller state: waypoint index {target} is not a whole number in [0, {MAX_INDEX}]"
@@ -280,6 +283,7 @@ impl ControllerState {
                 segment_start: [sx, sy],
                 target: target as usize,
                 ilos_integral: e_int,
+                drift: [dn, de],
                 held_heading: held,
             },
         })
