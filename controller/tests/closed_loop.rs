@@ -10,7 +10,6 @@
 
 use amc_rov_iv::plant::Plant;
 use amc_rov_iv::variables::{Input, Output, RealVar};
-use amc_rov_pid::control::angles::ssa;
 use amc_rov_pid::control::{Command, Controller, Measurement, Mode, References, Settings};
 use std::f64::consts::FRAC_PI_2;
 
@@ -193,10 +192,18 @@ fn station_with(current: [f64; 3]) -> Vec<Sample> {
 
 // ---------------------------------------------------------------- metrics
 
+/// Time [s] from which the step missions count as settled for the
+/// "error after settling" metric (a fixed time, so the metric is not
+/// tautological with the settling time).
+const AFTER_T: f64 = 15.0;
+
 struct StepMetrics {
+    /// settling time into the band
     settling: Option<f64>,
+    /// settling time into a fifth of the band
+    settling_tight: Option<f64>,
     overshoot: f64,
-    /// max |error| after settling
+    /// max |error| from `AFTER_T` on
     after_settling: f64,
     /// max |error| over the last 10 s
     final_error: f64,
@@ -204,19 +211,24 @@ struct StepMetrics {
     depth_dev: f64,
 }
 
-fn step_metrics(s: &[Sample], band: f64, reference: f64, y: impl Fn(&Sample) -> f64) -> StepMetrics {
+fn step_metrics(
+    s: &[Sample],
+    band: f64,
+    reference: f64,
+    y: impl Fn(&Sample) -> f64,
+) -> StepMetrics {
     let err = |x: &Sample| reference - y(x);
     let settling = settling_time(s, band, err);
+    let settling_tight = settling_time(s, band / 5.0, err);
     let overshoot = s
         .iter()
         .map(|x| -err(x) * reference.signum())
         .fold(0.0, f64::max);
     let t_end = s.last().unwrap().t;
-    let after = settling.map_or(f64::INFINITY, |ts| {
-        max_abs(s.iter().filter(|x| x.t >= ts), err)
-    });
+    let after = max_abs(s.iter().filter(|x| x.t >= AFTER_T), err);
     StepMetrics {
         settling,
+        settling_tight,
         overshoot,
         after_settling: after,
         final_error: max_abs(s.iter().filter(|x| x.t >= t_end - 10.0), err),
@@ -292,67 +304,185 @@ fn station_metrics(s: &[Sample], window: f64) -> StationMetrics {
 fn print_metrics() {
     let d = step_metrics(&dive(), 0.05, 2.0, |x| x.m.eta[2]);
     println!(
-        "dive 0->2 m: settling(5 cm) {:?} s, overshoot {:.4} m, max|e| after settling {:.4} m, last 10 s {:.5} m",
-        d.settling, d.overshoot, d.after_settling, d.final_error
+        "dive 0->2 m: settling(5 cm) {:?} s, settling(1 cm) {:?} s, overshoot {:.4} m, max|e| after 15 s {:.4} m, last 10 s {:.5} m",
+        d.settling, d.settling_tight, d.overshoot, d.after_settling, d.final_error
     );
     let b = step_metrics(&turn(), 2f64.to_radians(), FRAC_PI_2, |x| x.m.eta[5]);
     println!(
-        "turn 90 deg: settling(2 deg) {:?} s, overshoot {:.3} deg, max|e| after settling {:.4} deg, last 10 s {:.5} deg, depth max dev {:.4} m",
+        "turn 90 deg: settling(2 deg) {:?} s, settling(0.4 deg) {:?} s, overshoot {:.3} deg, max|e| after 15 s {:.4} deg, last 10 s {:.5} deg, depth max dev {:.4} m",
         b.settling,
+        b.settling_tight,
         b.overshoot.to_degrees(),
         b.after_settling.to_degrees(),
         b.final_error.to_degrees(),
         b.depth_dev
     );
     let s = Settings::default();
-    for (name, settings) in [
-        ("ILOS", s),
-        ("plain LOS", Settings { los_ki: 0.0, ..s }),
-    ] {
+    for (name, settings) in [("ILOS", s), ("plain LOS", Settings { los_ki: 0.0, ..s })] {
         let c = survey_metrics(&lawnmower_with(&settings));
         println!(
             "lawnmower {name}: reached {}/7, mission time {:?} s, XTE long legs all: rms {:.3} max {:.3} m; excluding first {EXCLUDE_M} m: rms {:.3} max {:.3} m; depth max dev {:.4} m",
             c.reached, c.mission_time, c.xte_rms_all, c.xte_max_all, c.xte_rms, c.xte_max, c.depth_max
         );
     }
-    for (name, cur) in [("north 0.1", [0.1, 0.0, 0.0]), ("diagonal 0.1", [0.0707, 0.0707, 0.0])] {
+    for (name, cur) in [
+        ("north 0.1", [0.1, 0.0, 0.0]),
+        ("diagonal 0.1", [0.0707, 0.0707, 0.0]),
+    ] {
         let st = station_metrics(&station_with(cur), 100.0);
         println!(
-            "station {name}: settling(0.25 m) {:?} s, last 100 s rms {:.4} max {:.4} m, depth max {:.4} m",
+            "station {name}: settling(0.25 m) {:?} s, last 100 s rms {:.3e} max {:.3e} m, depth max {:.3e} m",
             st.settling, st.rms, st.max, st.depth_max
         );
     }
 }
 
+// ------------------------------------------------------------------ tests
+
 #[test]
-#[ignore = "debug dump"]
-fn dump_debug() {
-    use std::io::Write;
-    let which = std::env::var("MISSION").unwrap_or_default();
-    let s = match which.as_str() {
-        "lawn" => lawnmower_with(&Settings::default()),
-        "diag" => station_with([0.0707, 0.0707, 0.0]),
-        "turn" => turn(),
-        _ => dive(),
-    };
-    let mut f = std::fs::File::create("/tmp/ctl_dump.csv").unwrap();
-    writeln!(f, "t,x,y,z,psi,u,v,r,u1,u2,u3,psi_d,z_d,u_d,e,wp").unwrap();
-    for x in s.iter().step_by(25) {
-        writeln!(f, "{:.2},{:.3},{:.3},{:.4},{:.2},{:.3},{:.3},{:.3},{:.2},{:.2},{:.2},{:.2},{:.3},{:.3},{:.3},{}", x.t, x.m.eta[0], x.m.eta[1], x.m.eta[2], x.m.eta[5].to_degrees(), x.m.nu[0], x.m.nu[1], x.m.nu[5], x.c.u[0], x.c.u[1], x.c.u[2], x.c.psi_d.to_degrees(), x.c.z_d, x.c.u_d, x.c.cross_track_error, x.c.waypoint_index).unwrap();
-    }
+fn dive_to_two_metres_settles_without_overshoot_beyond_the_band() {
+    let m = step_metrics(&dive(), 0.05, 2.0, |x| x.m.eta[2]);
+    // Full vertical thrust dives at 0.216 m/s: 2 m take at least 9.3 s.
+    // Measured 9.56 s into ±5 cm; bound 12 s (25 % over the physical limit).
+    let ts = m.settling.expect("never settled into ±5 cm");
+    assert!((9.0..12.0).contains(&ts), "settling into ±5 cm at {ts} s");
+    // Measured 12.2 s into ±1 cm; bound 15 s.
+    let ts1 = m.settling_tight.expect("never settled into ±1 cm");
+    assert!(ts1 < 15.0, "settling into ±1 cm at {ts1} s");
+    // Requirement: within 5 cm after settling, so the overshoot must stay
+    // inside that band (measured 2.2 cm).
+    assert!(m.overshoot < 0.05, "overshoot {} m", m.overshoot);
+    // Requirement |e_z| < 5 cm after settling (from 15 s on).
+    assert!(
+        m.after_settling < 0.05,
+        "max |e_z| after 15 s {}",
+        m.after_settling
+    );
+    // Much tighter at the end: the integrator has cancelled the 0.1 N
+    // excess weight; measured 1.2 mm over the last 10 s, bound 5 mm.
+    assert!(
+        m.final_error < 0.005,
+        "max |e_z| over the last 10 s {}",
+        m.final_error
+    );
 }
 
 #[test]
-#[ignore = "tuning sweep"]
-fn sweep_tmp() {
-    for k in [0.1, 0.2, 0.3, 0.5, 1.0] {
-        for kpu in [20.0, 40.0, 80.0] {
-        let s = Settings { station_gain: k, kp_u: kpu, ..Settings::default() };
-        for cur in [[0.1, 0.0, 0.0], [0.0707, 0.0707, 0.0], [0.0, 0.1, 0.0]] {
-            let r = run_with(&Scenario { mode: Mode::Guidance { waypoints: vec![[2.0, 0.0, 1.5]], station_keeping: true }, refs: References::default(), start: vec![(Output::z, 1.5)], current: cur, duration: 300.0 }, &s);
-            let st = station_metrics(&r, 100.0);
-            println!("S k {k} kpu {kpu} cur {cur:?}: ts {:?} rms {:.4} max {:.4}", st.settling, st.rms, st.max);
-        }
-        }
-    }
+fn ninety_degree_turn_at_constant_depth() {
+    let m = step_metrics(&turn(), 2f64.to_radians(), FRAC_PI_2, |x| x.m.eta[5]);
+    // The turn saturates the differential thrust (turn rate ~1 rad/s), so
+    // 90° need ≥ 1.6 s; measured 2.98 s into ±2°; bound 5 s.
+    let ts = m.settling.expect("never settled into ±2°");
+    assert!(ts < 5.0, "settling into ±2° at {ts} s");
+    // Measured overshoot 0.34°; bound 3° (a well-damped response).
+    assert!(
+        m.overshoot.to_degrees() < 3.0,
+        "overshoot {}°",
+        m.overshoot.to_degrees()
+    );
+    // Inside ±2° from 15 s on, and the last 10 s below 0.5° (measured 0.26°:
+    // the small heading integral bleeds off slowly, time constant Kp/Ki).
+    assert!(
+        m.after_settling.to_degrees() < 2.0,
+        "{}°",
+        m.after_settling.to_degrees()
+    );
+    assert!(
+        m.final_error.to_degrees() < 0.5,
+        "{}°",
+        m.final_error.to_degrees()
+    );
+    // Requirement: depth held within 5 cm during the turn (measured 5 mm).
+    assert!(m.depth_dev < 0.05, "depth deviation {} m", m.depth_dev);
+}
+
+#[test]
+fn lawnmower_survey_in_a_cross_current_with_ilos() {
+    let m = survey_metrics(&lawnmower_with(&Settings::default()));
+    // Requirement: every waypoint reached.
+    assert_eq!(m.reached, 7, "waypoints reached");
+    // 46 m of path at 0.25–0.45 m/s over ground: ~150 s; measured 155 s;
+    // bound 200 s (a vehicle that loops round a waypoint would exceed it).
+    let t = m.mission_time.expect("mission not finished");
+    assert!(t < 200.0, "mission time {t} s");
+    // Steady cross-track error on the long legs in the 0.2 m/s cross
+    // current, excluding the first 2 m after each switch onto a long leg:
+    // measured rms 0.020 m, max 0.089 m; bounds 0.05 m rms (2.5 % of the
+    // 2 m line spacing, so the survey lines keep their overlap) and 0.15 m.
+    assert!(m.xte_rms < 0.05, "steady cross-track rms {} m", m.xte_rms);
+    assert!(m.xte_max < 0.15, "steady cross-track max {} m", m.xte_max);
+    // Including the transients: the switch happens on the 0.5 m circle, so
+    // a long leg starts up to 0.5 m off its line; measured rms 0.116, max
+    // 0.490; bounds 0.2 m rms and acceptance radius + 0.1 m.
+    assert!(
+        m.xte_rms_all < 0.2,
+        "cross-track rms incl. transients {}",
+        m.xte_rms_all
+    );
+    assert!(
+        m.xte_max_all < 0.6,
+        "cross-track max incl. transients {}",
+        m.xte_max_all
+    );
+    // Requirement: depth within 5 cm (measured 5 mm).
+    assert!(m.depth_max < 0.05, "depth deviation {} m", m.depth_max);
+}
+
+#[test]
+fn plain_los_keeps_the_steady_error_theory_predicts_and_ilos_removes_it() {
+    let plain = survey_metrics(&lawnmower_with(&Settings {
+        los_ki: 0.0,
+        ..Settings::default()
+    }));
+    let ilos = survey_metrics(&lawnmower_with(&Settings::default()));
+    assert_eq!(plain.reached, 7);
+    // Plain LOS settles where atan(e/Δ) equals the crab angle β. Holding
+    // u = 0.25 m/s (body x, over ground) against 0.2 m/s across needs a
+    // water speed U with U − 0.04/U = 0.25 (U = 0.361 m/s), sin β = 0.2/U,
+    // so e = Δ tan β = 0.333 m for Δ = 0.5 m. Measured 0.333 (max) and
+    // 0.325 (rms); bound ±20 % of the prediction for the rms.
+    let u_w = (0.25 + (0.25f64 * 0.25 + 0.16).sqrt()) / 2.0;
+    let predicted = 0.5 * (0.2 / u_w).asin().tan();
+    assert!(
+        (plain.xte_rms - predicted).abs() < 0.2 * predicted,
+        "plain LOS rms {} vs predicted {predicted}",
+        plain.xte_rms
+    );
+    // ILOS: at least five times smaller (measured 16×).
+    assert!(
+        ilos.xte_rms < plain.xte_rms / 5.0,
+        "{} vs {}",
+        ilos.xte_rms,
+        plain.xte_rms
+    );
+}
+
+#[test]
+fn station_keeping_in_a_current() {
+    // Current along the approach (north, 0.1 m/s): the vehicle settles
+    // facing the point from downstream; measured error below 1e-4 m.
+    let north = station_metrics(&station_with([0.1, 0.0, 0.0]), 100.0);
+    let ts = north.settling.expect("never within 0.25 m");
+    assert!(ts < 20.0, "settling {ts} s (measured 8 s)");
+    assert!(
+        north.rms < 0.01 && north.max < 0.01,
+        "{} {}",
+        north.rms,
+        north.max
+    );
+    // Diagonal current (0.1 m/s towards north-east): the bearing law's gain
+    // grows as 1/distance near the point, and the under-actuated vehicle
+    // (no sway thruster) orbits it in a small limit cycle: measured rms
+    // 0.068 m, max 0.078 m over the last 100 s; bounds 0.10 / 0.12 m
+    // (about 50 % margin, and well inside the 0.5 m acceptance radius).
+    let diag = station_metrics(&station_with([0.0707, 0.0707, 0.0]), 100.0);
+    assert!(
+        diag.settling.is_some_and(|t| t < 20.0),
+        "{:?}",
+        diag.settling
+    );
+    assert!(diag.rms < 0.10, "diagonal rms {} m", diag.rms);
+    assert!(diag.max < 0.12, "diagonal max {} m", diag.max);
+    // Requirement: depth within 5 cm (measured < 1 mm).
+    assert!(north.depth_max < 0.05 && diag.depth_max < 0.05);
 }

@@ -6,7 +6,7 @@
 
 use std::f64::consts::PI;
 
-/// The smallest signed angle equivalent to `a` [rad], in (−π, π].
+/// The smallest signed angle equivalent to `a` \[rad\], in (−π, π].
 ///
 /// For every finite `a` the result differs from `a` by a whole number of
 /// turns (up to rounding). A non-finite `a` gives NaN.

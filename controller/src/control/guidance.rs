@@ -29,35 +29,39 @@
 use super::angles::ssa;
 use super::pid::limit_symmetric;
 
-/// Distance [m] to the station-keeping point inside which the heading
+/// Distance \[m\] to the station-keeping point inside which the heading
 /// reference is held instead of following the bearing, whose direction is
-/// undefined at the point itself and swings quickly close to it.
+/// undefined at the point itself and swings quickly close to it. Small on
+/// purpose: inside it the vehicle (which has no sway thruster) cannot
+/// correct a lateral drift, and in closed loop a 0.1–0.3 m radius made the
+/// station-keeping limit cycle in a cross current 2–4 times larger than
+/// 0.05 m did.
 pub const HOLD_RADIUS: f64 = 0.05;
 
 /// The guidance parameters (a subset of the controller settings).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LosParams {
-    /// Lookahead distance Δ [m] (> 0).
+    /// Lookahead distance Δ \[m\] (> 0).
     pub lookahead: f64,
-    /// ILOS integral gain `K_i` [1/s]; 0 = plain LOS.
+    /// ILOS integral gain `K_i` \[1/s\]; 0 = plain LOS.
     pub ki: f64,
-    /// Radius of the circle of acceptance around each waypoint [m].
+    /// Radius of the circle of acceptance around each waypoint \[m\].
     pub acceptance_radius: f64,
-    /// Surge-speed reference along the path [m/s]; also the station-keeping
+    /// Surge-speed reference along the path \[m/s\]; also the station-keeping
     /// speed limit.
     pub cruise_speed: f64,
     /// Station-keeping gain: surge reference per metre of position error
-    /// along the body x axis [1/s].
+    /// along the body x axis \[1/s\].
     pub station_gain: f64,
 }
 
-/// The path-tangential angle `π_p` [rad] of the segment from `from` to `to`
+/// The path-tangential angle `π_p` \[rad\] of the segment from `from` to `to`
 /// (north-east positions); 0 for a segment of zero length.
 pub fn path_tangential_angle(from: [f64; 2], to: [f64; 2]) -> f64 {
     (to[1] - from[1]).atan2(to[0] - from[0])
 }
 
-/// The along-track distance `s` and the cross-track error `e` [m] of the
+/// The along-track distance `s` and the cross-track error `e` \[m\] of the
 /// position `pos` relative to the segment starting at `from` with
 /// path-tangential angle `pi_p`; `e > 0` to the right of the path.
 pub fn track_errors(from: [f64; 2], pi_p: f64, pos: [f64; 2]) -> (f64, f64) {
@@ -159,8 +163,16 @@ pub fn segment_finished(pos: [f64; 2], from: [f64; 2], to: [f64; 2], radius: f64
 /// Station-keeping references at `point` for a vehicle at `pos` with
 /// heading `psi`: heading = bearing to the point (or `held_heading` within
 /// [`HOLD_RADIUS`]), surge = `station_gain · d · cos(bearing − ψ)` (the
-/// position error along the body x axis) limited to ±`cruise_speed`.
+/// position error along the body x axis) limited to ±`cruise_speed`; the
+/// speed PID's integrator then supplies the thrust that cancels the current.
 /// Returns `(ψ_d, u_d)`.
+///
+/// In a current along the line of approach the vehicle settles exactly on
+/// the point, facing upstream; in a current across it, the bearing's
+/// sensitivity to a lateral offset (1/distance) makes it circle the point
+/// in a limit cycle of a few centimetres (measured in `tests/closed_loop.rs`).
+/// Bearing-from-a-point-behind-the-vehicle variants were tried and were
+/// worse (slow, poorly damped weathervaning).
 pub fn station_keeping(
     pos: [f64; 2],
     psi: f64,
@@ -186,30 +198,30 @@ pub struct GuidanceState {
     /// Whether the first guidance step has been made (it fixes the start).
     pub started: bool,
     /// Start of the current segment: the vehicle's position at the first
-    /// step, then the previous waypoint [m, north-east].
+    /// step, then the previous waypoint \[m, north-east\].
     pub segment_start: [f64; 2],
     /// Index of the waypoint steered to; the number of waypoints once the
     /// last one is reached.
     pub target: usize,
-    /// The ILOS integral state `e_int` [s].
+    /// The ILOS integral state `e_int` \[s\].
     pub ilos_integral: f64,
     /// Drift estimate (≈ current / speed, NED) carried across waypoint
     /// switches, see [`carry_over_switch`].
     pub drift: [f64; 2],
-    /// Heading reference kept when no bearing or path defines one [rad].
+    /// Heading reference kept when no bearing or path defines one \[rad\].
     pub held_heading: f64,
 }
 
 /// The references guidance produces for one step.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct GuidanceOutput {
-    /// Heading reference [rad] in (−π, π].
+    /// Heading reference \[rad\] in (−π, π].
     pub psi_d: f64,
-    /// Depth reference [m]: the target waypoint's z.
+    /// Depth reference \[m\]: the target waypoint's z.
     pub z_d: f64,
-    /// Surge-speed reference [m/s].
+    /// Surge-speed reference \[m/s\].
     pub u_d: f64,
-    /// Cross-track error of the current segment [m]; 0 after the last
+    /// Cross-track error of the current segment \[m\]; 0 after the last
     /// waypoint.
     pub cross_track_error: f64,
     /// Index of the waypoint steered to (= number of waypoints at the end).
@@ -244,8 +256,8 @@ fn advance_target(
     }
 }
 
-/// One guidance step from the position `pos` [m, north-east], heading `psi`
-/// and depth measured at the start of the step, over `dt` [s]: switches
+/// One guidance step from the position `pos` \[m, north-east\], heading `psi`
+/// and depth measured at the start of the step, over `dt` \[s\]: switches
 /// waypoints, computes the (I)LOS references and integrates the ILOS state.
 /// After the last waypoint: station keeping at it, or (without station
 /// keeping) surge reference 0 with the last heading reference and the last

@@ -18,7 +18,7 @@ use super::pid::{limit_symmetric, Saturation};
 /// The thruster voltages and which channel requests were cut.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Mix {
-    /// Voltages [u1 port, u2 starboard, u3 vertical] [V], each within ±u_max.
+    /// Voltages \[u1 port, u2 starboard, u3 vertical\] \[V\], each within ±u_max.
     pub u: [f64; 3],
     /// How the surge (common-mode) request was cut.
     pub surge: Saturation,
@@ -29,7 +29,7 @@ pub struct Mix {
 }
 
 /// Mixes the surge request `common`, the heading request `differential` and
-/// the depth request `vertical` [V] into thruster voltages limited to
+/// the depth request `vertical` \[V\] into thruster voltages limited to
 /// ±`u_max`, with heading priority, and reports each channel's saturation so
 /// the PID integrators can stop winding up. NaN requests give 0 V.
 pub fn mix(common: f64, differential: f64, vertical: f64, u_max: f64) -> Mix {

@@ -22,38 +22,38 @@ use pid::{Pid, PidGains};
 /// [`Default`] gives the values tuned for the default AMC ROV-IV plant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
-    /// Depth proportional gain `Kp_z` [V/m].
+    /// Depth proportional gain `Kp_z` \[V/m\].
     pub kp_z: f64,
-    /// Depth integral gain `Ki_z` [V/(m s)].
+    /// Depth integral gain `Ki_z` \[V/(m s)\].
     pub ki_z: f64,
-    /// Depth derivative gain `Kd_z` on the measured dz/dt [V s/m].
+    /// Depth derivative gain `Kd_z` on the measured dz/dt \[V s/m\].
     pub kd_z: f64,
-    /// Heading proportional gain `Kp_psi` [V/rad].
+    /// Heading proportional gain `Kp_psi` \[V/rad\].
     pub kp_psi: f64,
-    /// Heading integral gain `Ki_psi` [V/(rad s)].
+    /// Heading integral gain `Ki_psi` \[V/(rad s)\].
     pub ki_psi: f64,
-    /// Heading derivative gain `Kd_psi` on the measured yaw rate r [V s/rad].
+    /// Heading derivative gain `Kd_psi` on the measured yaw rate r \[V s/rad\].
     pub kd_psi: f64,
-    /// Surge-speed proportional gain `Kp_u` [V/(m/s)].
+    /// Surge-speed proportional gain `Kp_u` \[V/(m/s)\].
     pub kp_u: f64,
-    /// Surge-speed integral gain `Ki_u` [V/m].
+    /// Surge-speed integral gain `Ki_u` \[V/m\].
     pub ki_u: f64,
     /// Surge-speed derivative gain `Kd_u` on the measured du/dt (backward
-    /// difference of the measured u) [V s²/m].
+    /// difference of the measured u) \[V s²/m\].
     pub kd_u: f64,
-    /// Voltage limit of every thruster [V] (> 0; at most the plant's own
+    /// Voltage limit of every thruster \[V\] (> 0; at most the plant's own
     /// thruster limit, 12 V by default, for the mixer's priority to hold).
     pub u_max: f64,
     /// Surge-speed reference along the path and the station-keeping speed
-    /// limit [m/s] (≥ 0).
+    /// limit \[m/s\] (≥ 0).
     pub cruise_speed: f64,
-    /// LOS lookahead distance Δ [m] (> 0).
+    /// LOS lookahead distance Δ \[m\] (> 0).
     pub los_lookahead: f64,
-    /// ILOS integral gain [1/s] (≥ 0; 0 = plain LOS).
+    /// ILOS integral gain \[1/s\] (≥ 0; 0 = plain LOS).
     pub los_ki: f64,
-    /// Radius of the circle of acceptance [m] (> 0).
+    /// Radius of the circle of acceptance \[m\] (> 0).
     pub acceptance_radius: f64,
-    /// Station-keeping gain [1/s] (≥ 0).
+    /// Station-keeping gain \[1/s\] (≥ 0).
     pub station_gain: f64,
 }
 
@@ -147,7 +147,7 @@ pub enum Mode {
     Manual,
     /// LOS guidance through waypoints (guidance = 1).
     Guidance {
-        /// Waypoints [x, y, z] [m, NED]; not empty.
+        /// Waypoints \[x, y, z\] \[m, NED\]; not empty.
         waypoints: Vec<[f64; 3]>,
         /// After the last waypoint, hold position there (`true`) or stop
         /// horizontally, holding heading and depth (`false`).
@@ -158,35 +158,35 @@ pub enum Mode {
 /// The measurement at the start of a step (the plant's outputs).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Measurement {
-    /// Pose [x, y, z, φ, θ, ψ] [m, rad], NED.
+    /// Pose \[x, y, z, φ, θ, ψ\] \[m, rad\], NED.
     pub eta: [f64; 6],
-    /// Velocity over ground in the body frame [u, v, w, p, q, r] [m/s, rad/s].
+    /// Velocity over ground in the body frame \[u, v, w, p, q, r\] \[m/s, rad/s\].
     pub nu: [f64; 6],
 }
 
 /// Manual references (used in [`Mode::Manual`]).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct References {
-    /// Depth [m, down].
+    /// Depth \[m, down\].
     pub z: f64,
-    /// Heading [rad].
+    /// Heading \[rad\].
     pub psi: f64,
-    /// Surge speed over ground [m/s].
+    /// Surge speed over ground \[m/s\].
     pub u: f64,
 }
 
 /// What one step produces (the FMU's outputs).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Command {
-    /// Thruster voltages [u1 port, u2 starboard, u3 vertical] [V].
+    /// Thruster voltages \[u1 port, u2 starboard, u3 vertical\] \[V\].
     pub u: [f64; 3],
-    /// Active heading reference [rad], in (−π, π].
+    /// Active heading reference \[rad\], in (−π, π].
     pub psi_d: f64,
-    /// Active depth reference [m].
+    /// Active depth reference \[m\].
     pub z_d: f64,
-    /// Active surge-speed reference [m/s].
+    /// Active surge-speed reference \[m/s\].
     pub u_d: f64,
-    /// LOS cross-track error [m] (> 0 right of the path; 0 in manual mode
+    /// LOS cross-track error \[m\] (> 0 right of the path; 0 in manual mode
     /// and after the last waypoint).
     pub cross_track_error: f64,
     /// Index of the waypoint steered to (0-based; the number of waypoints
@@ -261,13 +261,14 @@ impl ControllerState {
 
     /// The inverse of [`ControllerState::to_values`]; refuses non-finite
     /// values, flags other than 0/1 and a target index that is not a whole
-    /// number in [0, 2³²−1] (whether it fits the waypoint list is checked by
+    /// number in \[0, 2³²−1\] (whether it fits the waypoint list is checked by
     /// [`Controller::set_state`]).
     pub fn from_values(values: &[f64; STATE_VALUES]) -> Result<Self, String> {
         if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(format!("controller state: value {i} = {v} is not finite"));
         }
-        let [z_i, psi_i, u_i, has_prev, prev, started, sx, sy, target, e_int, dn, de, held] = *values;
+        let [z_i, psi_i, u_i, has_prev, prev, started, sx, sy, target, e_int, dn, de, held] =
+            *values;
         if !(0.0..=MAX_INDEX).contains(&target) || target.fract() != 0.0 {
             return Err(format!(
                 "controller state: waypoint index {target} is not a whole number in [0, {MAX_INDEX}]"
@@ -364,7 +365,7 @@ impl Controller {
 
     /// One sampled-data step: from the measurement `meas` at the start of
     /// the step (and the `manual` references in manual mode) computes the
-    /// command for the step, then advances the integrators over `dt` [s]
+    /// command for the step, then advances the integrators over `dt` \[s\]
     /// (`dt ≤ 0` integrates nothing). A non-finite measurement, reference
     /// or `dt` gives 0 V on every thruster and leaves the state unchanged.
     pub fn step(

@@ -26,11 +26,11 @@
 /// Gains and output limit of one PID channel.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PidGains {
-    /// Proportional gain [output unit / error unit].
+    /// Proportional gain \[output unit / error unit\].
     pub kp: f64,
-    /// Integral gain [output unit / (error unit · s)].
+    /// Integral gain \[output unit / (error unit · s)\].
     pub ki: f64,
-    /// Derivative gain on the measured rate [output unit · s / error unit].
+    /// Derivative gain on the measured rate \[output unit · s / error unit\].
     pub kd: f64,
     /// Output saturation: the output is limited to ±`limit` (a negative or
     /// NaN limit counts as 0).
@@ -100,7 +100,7 @@ pub fn may_integrate(error: f64, saturation: Saturation) -> bool {
     }
 }
 
-/// One PID channel: its state is the integral contribution [output unit].
+/// One PID channel: its state is the integral contribution \[output unit\].
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Pid {
     /// `∫ ki e dt`, kept within ±limit.
