@@ -9,7 +9,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use amc_rov_iv::plant::Plant;
-use amc_rov_iv::variables::{Input, Output, RealVar};
+use amc_rov_iv::variables::{Input, Output, Param, RealVar};
 use amc_rov_pid::control::{Command, Controller, Measurement, Mode, References, Settings};
 use std::f64::consts::FRAC_PI_2;
 
@@ -48,6 +48,8 @@ struct Scenario {
     /// Current [north, east, down] [m/s].
     current: [f64; 3],
     duration: f64,
+    /// Plant parameters changed from their defaults.
+    params: Vec<(Param, f64)>,
 }
 
 fn measure(plant: &Plant) -> Measurement {
@@ -65,6 +67,9 @@ fn run(sc: &Scenario) -> Vec<Sample> {
 fn run_with(sc: &Scenario, settings: &Settings) -> Vec<Sample> {
     settings.validate().unwrap();
     let mut plant = Plant::new();
+    for &(p, v) in &sc.params {
+        plant.set(RealVar::Param(p), v).unwrap();
+    }
     for &(o, v) in &sc.start {
         plant.set(RealVar::Output(o), v).unwrap();
     }
@@ -117,7 +122,11 @@ fn rms<'a>(s: impl Iterator<Item = &'a Sample>, f: impl Fn(&Sample) -> f64) -> f
 
 /// (a) Dive from the surface to 2 m and hold.
 fn dive() -> Vec<Sample> {
-    run(&Scenario {
+    run(&dive_scenario())
+}
+
+fn dive_scenario() -> Scenario {
+    Scenario {
         mode: Mode::Manual,
         refs: References {
             z: 2.0,
@@ -127,12 +136,17 @@ fn dive() -> Vec<Sample> {
         start: vec![],
         current: [0.0; 3],
         duration: 60.0,
-    })
+        params: vec![],
+    }
 }
 
 /// (b) 90° heading change at 1 m depth.
 fn turn() -> Vec<Sample> {
-    run(&Scenario {
+    run(&turn_scenario())
+}
+
+fn turn_scenario() -> Scenario {
+    Scenario {
         mode: Mode::Manual,
         refs: References {
             z: 1.0,
@@ -142,7 +156,8 @@ fn turn() -> Vec<Sample> {
         start: vec![(Output::z, 1.0)],
         current: [0.0; 3],
         duration: 60.0,
-    })
+        params: vec![],
+    }
 }
 
 /// (c) Lawnmower over 10 m (north) × 6 m (east) at 1.5 m, legs at
@@ -160,20 +175,22 @@ fn lawnmower_waypoints() -> Vec<[f64; 3]> {
     ]
 }
 
-fn lawnmower_with(settings: &Settings) -> Vec<Sample> {
-    run_with(
-        &Scenario {
-            mode: Mode::Guidance {
-                waypoints: lawnmower_waypoints(),
-                station_keeping: false,
-            },
-            refs: References::default(),
-            start: vec![(Output::z, 1.5)],
-            current: [0.0, 0.2, 0.0],
-            duration: 400.0,
+fn lawnmower_scenario() -> Scenario {
+    Scenario {
+        mode: Mode::Guidance {
+            waypoints: lawnmower_waypoints(),
+            station_keeping: false,
         },
-        settings,
-    )
+        refs: References::default(),
+        start: vec![(Output::z, 1.5)],
+        current: [0.0, 0.2, 0.0],
+        duration: 400.0,
+        params: vec![],
+    }
+}
+
+fn lawnmower_with(settings: &Settings) -> Vec<Sample> {
+    run_with(&lawnmower_scenario(), settings)
 }
 
 /// (d) Station keeping at (2, 0, 1.5) in a 0.1 m/s current.
@@ -187,6 +204,7 @@ fn station_with(current: [f64; 3]) -> Vec<Sample> {
         start: vec![(Output::z, 1.5)],
         current,
         duration: 300.0,
+        params: vec![],
     })
 }
 
@@ -485,4 +503,100 @@ fn station_keeping_in_a_current() {
     assert!(diag.max < 0.12, "diagonal max {} m", diag.max);
     // Requirement: depth within 5 cm (measured < 1 mm).
     assert!(north.depth_max < 0.05 && diag.depth_max < 0.05);
+}
+
+/// The plant's thrust coefficients scaled by `sk`, its surge, heave and
+/// yaw damping by `sd`, and every thruster lag set to `tau` [s].
+fn perturbed(sk: f64, sd: f64, tau: f64) -> Vec<(Param, f64)> {
+    let p = *Plant::new().parameters();
+    vec![
+        (Param::t1_k_fwd, p.t1_k_fwd * sk),
+        (Param::t2_k_fwd, p.t2_k_fwd * sk),
+        (Param::t3_k_fwd, p.t3_k_fwd * sk),
+        (Param::t1_k_rev, p.t1_k_rev * sk),
+        (Param::t2_k_rev, p.t2_k_rev * sk),
+        (Param::t3_k_rev, p.t3_k_rev * sk),
+        (Param::X_u, p.X_u * sd),
+        (Param::X_uu, p.X_uu * sd),
+        (Param::Z_w, p.Z_w * sd),
+        (Param::Z_ww, p.Z_ww * sd),
+        (Param::N_r, p.N_r * sd),
+        (Param::N_rr, p.N_rr * sd),
+        (Param::t1_tau, tau),
+        (Param::t2_tau, tau),
+        (Param::t3_tau, tau),
+    ]
+}
+
+#[test]
+fn default_gains_tolerate_plant_uncertainty() {
+    // Coefficients estimated from geometry are uncertain by tens of
+    // percent: ±20 % on thrust and damping (all four corners) and a doubled
+    // or vanishing thruster lag. The requirements must still hold: depth
+    // within 5 cm without overshooting that band, a damped turn, all
+    // waypoints, steady cross-track rms < 5 cm (the nominal bound).
+    let corners = [
+        (0.8, 0.8, 0.2),
+        (1.2, 1.2, 0.2),
+        (0.8, 1.2, 0.2),
+        (1.2, 0.8, 0.2),
+        (1.0, 1.0, 0.4),
+        (1.0, 1.0, 0.0),
+    ];
+    for (sk, sd, tau) in corners {
+        let params = perturbed(sk, sd, tau);
+        let case = format!("thrust x{sk}, damping x{sd}, lag {tau} s");
+        let d = run(&Scenario {
+            params: params.clone(),
+            ..dive_scenario()
+        });
+        let d = step_metrics(&d, 0.05, 2.0, |x| x.m.eta[2]);
+        // Measured worst 12.5 s (weak thrust, strong damping: slower dive)
+        // and 4.6 cm overshoot (doubled lag); bounds 15 s and the 5 cm band;
+        // final error measured worst 1.9 mm, nominal bound 5 mm.
+        assert!(
+            d.settling.is_some_and(|t| t < 15.0),
+            "{case}: dive {:?}",
+            d.settling
+        );
+        assert!(d.overshoot < 0.05, "{case}: dive overshoot {}", d.overshoot);
+        assert!(
+            d.final_error < 0.005,
+            "{case}: dive final {}",
+            d.final_error
+        );
+        let b = run(&Scenario {
+            params: params.clone(),
+            ..turn_scenario()
+        });
+        let b = step_metrics(&b, 2f64.to_radians(), FRAC_PI_2, |x| x.m.eta[5]);
+        // Measured worst 3.8 s and 0.68°; nominal bounds 5 s and 3°.
+        assert!(
+            b.settling.is_some_and(|t| t < 5.0),
+            "{case}: turn {:?}",
+            b.settling
+        );
+        assert!(b.overshoot.to_degrees() < 3.0, "{case}: turn overshoot");
+        assert!(
+            b.depth_dev < 0.05,
+            "{case}: depth during the turn {}",
+            b.depth_dev
+        );
+        let c = run(&Scenario {
+            params,
+            ..lawnmower_scenario()
+        });
+        let c = survey_metrics(&c);
+        assert_eq!(c.reached, 7, "{case}");
+        // Measured worst 196 s with 20 % less thrust (the crab against the
+        // current then needs full thrust); bound 250 s.
+        assert!(
+            c.mission_time.is_some_and(|t| t < 250.0),
+            "{case}: {:?}",
+            c.mission_time
+        );
+        // Measured worst steady rms 0.042 m; nominal bound 0.05 m.
+        assert!(c.xte_rms < 0.05, "{case}: cross-track rms {}", c.xte_rms);
+        assert!(c.depth_max < 0.05, "{case}: depth {}", c.depth_max);
+    }
 }
