@@ -57,6 +57,20 @@ pub struct Settings {
     pub station_gain: f64,
 }
 
+/// Tuned in closed loop against the default plant with h = 0.02 s and one
+/// step of delay (`tests/closed_loop.rs`, which also checks ±20 % thrust and
+/// damping): depth PID 80/4/20 reaches ±5 cm of a 2 m dive in 9.6 s (the
+/// full-thrust limit is 9.3 s) with 2 cm overshoot, the integral cancelling
+/// the 0.1 N excess weight; heading 16/0.1/8, a PD with a small integral
+/// (a larger one left a slow tail after turns), settles a 90° turn in 3 s;
+/// surge PI 40/40 (no measured acceleration, so Kd_u = 0); cruise 0.25 m/s
+/// leaves thrust for steering while crabbing 34° into a 0.2 m/s current
+/// (0.36 m/s through the water of the 0.40 m/s maximum); lookahead 0.5 m
+/// and ILOS gain 0.3 1/s from a sweep of 0.4–3 m and 0.05–1.2 1/s (steady
+/// cross-track rms 0.020 m; 0.4 m gave 0.014 m but 0.5 m, about the
+/// vehicle's turning radius, was kept for margin); acceptance radius 0.5 m;
+/// station gain 0.3 1/s gave the smallest station-keeping limit cycle of
+/// 0.1–1 1/s.
 impl Default for Settings {
     fn default() -> Self {
         Settings {
