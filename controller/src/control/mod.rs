@@ -22,59 +22,73 @@ use pid::{Pid, PidGains};
 /// [`Default`] gives the values tuned for the default AMC ROV-IV plant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
-    /// Depth proportional gain `Kp_z` [V/m].
+    /// Depth proportional gain `Kp_z` \[V/m\].
     pub kp_z: f64,
-    /// Depth integral gain `Ki_z` [V/(m s)].
+    /// Depth integral gain `Ki_z` \[V/(m s)\].
     pub ki_z: f64,
-    /// Depth derivative gain `Kd_z` on the measured dz/dt [V s/m].
+    /// Depth derivative gain `Kd_z` on the measured dz/dt \[V s/m\].
     pub kd_z: f64,
-    /// Heading proportional gain `Kp_psi` [V/rad].
+    /// Heading proportional gain `Kp_psi` \[V/rad\].
     pub kp_psi: f64,
-    /// Heading integral gain `Ki_psi` [V/(rad s)].
+    /// Heading integral gain `Ki_psi` \[V/(rad s)\].
     pub ki_psi: f64,
-    /// Heading derivative gain `Kd_psi` on the measured yaw rate r [V s/rad].
+    /// Heading derivative gain `Kd_psi` on the measured yaw rate r \[V s/rad\].
     pub kd_psi: f64,
-    /// Surge-speed proportional gain `Kp_u` [V/(m/s)].
+    /// Surge-speed proportional gain `Kp_u` \[V/(m/s)\].
     pub kp_u: f64,
-    /// Surge-speed integral gain `Ki_u` [V/m].
+    /// Surge-speed integral gain `Ki_u` \[V/m\].
     pub ki_u: f64,
     /// Surge-speed derivative gain `Kd_u` on the measured du/dt (backward
-    /// difference of the measured u) [V s²/m].
+    /// difference of the measured u) \[V s²/m\].
     pub kd_u: f64,
-    /// Voltage limit of every thruster [V] (> 0; at most the plant's own
+    /// Voltage limit of every thruster \[V\] (> 0; at most the plant's own
     /// thruster limit, 12 V by default, for the mixer's priority to hold).
     pub u_max: f64,
     /// Surge-speed reference along the path and the station-keeping speed
-    /// limit [m/s] (≥ 0).
+    /// limit \[m/s\] (≥ 0).
     pub cruise_speed: f64,
-    /// LOS lookahead distance Δ [m] (> 0).
+    /// LOS lookahead distance Δ \[m\] (> 0).
     pub los_lookahead: f64,
-    /// ILOS integral gain [1/s] (≥ 0; 0 = plain LOS).
+    /// ILOS integral gain \[1/s\] (≥ 0; 0 = plain LOS).
     pub los_ki: f64,
-    /// Radius of the circle of acceptance [m] (> 0).
+    /// Radius of the circle of acceptance \[m\] (> 0).
     pub acceptance_radius: f64,
-    /// Station-keeping gain [1/s] (≥ 0).
+    /// Station-keeping gain \[1/s\] (≥ 0).
     pub station_gain: f64,
 }
 
+/// Tuned in closed loop against the default plant with h = 0.02 s and one
+/// step of delay (`tests/closed_loop.rs`, which also checks ±20 % thrust and
+/// damping): depth PID 80/4/20 reaches ±5 cm of a 2 m dive in 9.6 s (the
+/// full-thrust limit is 9.3 s) with 2 cm overshoot, the integral cancelling
+/// the 0.1 N excess weight; heading 16/0.1/8, a PD with a small integral
+/// (a larger one left a slow tail after turns), settles a 90° turn in 3 s;
+/// surge PI 40/40 (no measured acceleration, so Kd_u = 0); cruise 0.25 m/s
+/// leaves thrust for steering while crabbing 34° into a 0.2 m/s current
+/// (0.36 m/s through the water of the 0.40 m/s maximum); lookahead 0.5 m
+/// and ILOS gain 0.3 1/s from a sweep of 0.4–3 m and 0.05–1.2 1/s (steady
+/// cross-track rms 0.020 m; 0.4 m gave 0.014 m but 0.5 m, about the
+/// vehicle's turning radius, was kept for margin); acceptance radius 0.5 m;
+/// station gain 0.3 1/s gave the smallest station-keeping limit cycle of
+/// 0.1–1 1/s.
 impl Default for Settings {
     fn default() -> Self {
         Settings {
-            kp_z: 40.0,
+            kp_z: 80.0,
             ki_z: 4.0,
             kd_z: 20.0,
-            kp_psi: 8.0,
-            ki_psi: 0.5,
-            kd_psi: 4.0,
+            kp_psi: 16.0,
+            ki_psi: 0.1,
+            kd_psi: 8.0,
             kp_u: 40.0,
             ki_u: 40.0,
             kd_u: 0.0,
             u_max: 12.0,
             cruise_speed: 0.25,
-            los_lookahead: 2.0,
-            los_ki: 0.1,
+            los_lookahead: 0.5,
+            los_ki: 0.3,
             acceptance_radius: 0.5,
-            station_gain: 0.5,
+            station_gain: 0.3,
         }
     }
 }
@@ -147,7 +161,7 @@ pub enum Mode {
     Manual,
     /// LOS guidance through waypoints (guidance = 1).
     Guidance {
-        /// Waypoints [x, y, z] [m, NED]; not empty.
+        /// Waypoints \[x, y, z\] \[m, NED\]; not empty.
         waypoints: Vec<[f64; 3]>,
         /// After the last waypoint, hold position there (`true`) or stop
         /// horizontally, holding heading and depth (`false`).
@@ -158,35 +172,35 @@ pub enum Mode {
 /// The measurement at the start of a step (the plant's outputs).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Measurement {
-    /// Pose [x, y, z, φ, θ, ψ] [m, rad], NED.
+    /// Pose \[x, y, z, φ, θ, ψ\] \[m, rad\], NED.
     pub eta: [f64; 6],
-    /// Velocity over ground in the body frame [u, v, w, p, q, r] [m/s, rad/s].
+    /// Velocity over ground in the body frame \[u, v, w, p, q, r\] \[m/s, rad/s\].
     pub nu: [f64; 6],
 }
 
 /// Manual references (used in [`Mode::Manual`]).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct References {
-    /// Depth [m, down].
+    /// Depth \[m, down\].
     pub z: f64,
-    /// Heading [rad].
+    /// Heading \[rad\].
     pub psi: f64,
-    /// Surge speed over ground [m/s].
+    /// Surge speed over ground \[m/s\].
     pub u: f64,
 }
 
 /// What one step produces (the FMU's outputs).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Command {
-    /// Thruster voltages [u1 port, u2 starboard, u3 vertical] [V].
+    /// Thruster voltages \[u1 port, u2 starboard, u3 vertical\] \[V\].
     pub u: [f64; 3],
-    /// Active heading reference [rad], in (−π, π].
+    /// Active heading reference \[rad\], in (−π, π].
     pub psi_d: f64,
-    /// Active depth reference [m].
+    /// Active depth reference \[m\].
     pub z_d: f64,
-    /// Active surge-speed reference [m/s].
+    /// Active surge-speed reference \[m/s\].
     pub u_d: f64,
-    /// LOS cross-track error [m] (> 0 right of the path; 0 in manual mode
+    /// LOS cross-track error \[m\] (> 0 right of the path; 0 in manual mode
     /// and after the last waypoint).
     pub cross_track_error: f64,
     /// Index of the waypoint steered to (0-based; the number of waypoints
@@ -195,7 +209,7 @@ pub struct Command {
 }
 
 /// Number of values in [`ControllerState::to_values`].
-pub const STATE_VALUES: usize = 11;
+pub const STATE_VALUES: usize = 13;
 
 /// The largest waypoint index a serialized state may hold.
 const MAX_INDEX: f64 = u32::MAX as f64;
@@ -238,7 +252,8 @@ fn read_flag(name: &str, v: f64) -> Result<bool, String> {
 impl ControllerState {
     /// All values as one flat list: depth, heading, speed integrals;
     /// previous-surge flag and value; guidance started flag, segment start x
-    /// and y, target index, ILOS integral, held heading.
+    /// and y, target index, ILOS integral, drift estimate north and east,
+    /// held heading.
     pub fn to_values(&self) -> [f64; STATE_VALUES] {
         let g = &self.guidance;
         [
@@ -252,19 +267,22 @@ impl ControllerState {
             g.segment_start[1],
             g.target as f64,
             g.ilos_integral,
+            g.drift[0],
+            g.drift[1],
             g.held_heading,
         ]
     }
 
     /// The inverse of [`ControllerState::to_values`]; refuses non-finite
     /// values, flags other than 0/1 and a target index that is not a whole
-    /// number in [0, 2³²−1] (whether it fits the waypoint list is checked by
+    /// number in \[0, 2³²−1\] (whether it fits the waypoint list is checked by
     /// [`Controller::set_state`]).
     pub fn from_values(values: &[f64; STATE_VALUES]) -> Result<Self, String> {
         if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(format!("controller state: value {i} = {v} is not finite"));
         }
-        let [z_i, psi_i, u_i, has_prev, prev, started, sx, sy, target, e_int, held] = *values;
+        let [z_i, psi_i, u_i, has_prev, prev, started, sx, sy, target, e_int, dn, de, held] =
+            *values;
         if !(0.0..=MAX_INDEX).contains(&target) || target.fract() != 0.0 {
             return Err(format!(
                 "controller state: waypoint index {target} is not a whole number in [0, {MAX_INDEX}]"
@@ -280,6 +298,7 @@ impl ControllerState {
                 segment_start: [sx, sy],
                 target: target as usize,
                 ilos_integral: e_int,
+                drift: [dn, de],
                 held_heading: held,
             },
         })
@@ -360,7 +379,7 @@ impl Controller {
 
     /// One sampled-data step: from the measurement `meas` at the start of
     /// the step (and the `manual` references in manual mode) computes the
-    /// command for the step, then advances the integrators over `dt` [s]
+    /// command for the step, then advances the integrators over `dt` \[s\]
     /// (`dt ≤ 0` integrates nothing). A non-finite measurement, reference
     /// or `dt` gives 0 V on every thruster and leaves the state unchanged.
     pub fn step(
