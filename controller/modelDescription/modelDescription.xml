@@ -143,7 +143,7 @@
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="Kp_z" valueReference="201" description="Depth PID proportional gain" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V/m" start="40.0"/>
+      <Real unit="V/m" start="80.0"/>
     </ScalarVariable>
     <ScalarVariable name="Ki_z" valueReference="202" description="Depth PID integral gain" causality="parameter" variability="tunable" initial="exact">
       <Real unit="V/(m.s)" start="4.0"/>
@@ -152,13 +152,13 @@
       <Real unit="V.s/m" start="20.0"/>
     </ScalarVariable>
     <ScalarVariable name="Kp_psi" valueReference="204" description="Heading PID proportional gain (differential voltage)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V/rad" start="8.0"/>
+      <Real unit="V/rad" start="16.0"/>
     </ScalarVariable>
     <ScalarVariable name="Ki_psi" valueReference="205" description="Heading PID integral gain" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V/(rad.s)" start="0.5"/>
+      <Real unit="V/(rad.s)" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="Kd_psi" valueReference="206" description="Heading PID derivative gain (on the measured yaw rate r)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V.s/rad" start="4.0"/>
+      <Real unit="V.s/rad" start="8.0"/>
     </ScalarVariable>
     <ScalarVariable name="Kp_u" valueReference="207" description="Surge speed PID proportional gain (common-mode voltage)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="V.s/m" start="40.0"/>
@@ -176,16 +176,16 @@
       <Real unit="m/s" start="0.25"/>
     </ScalarVariable>
     <ScalarVariable name="los_lookahead" valueReference="212" description="LOS lookahead distance Delta" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="m" start="2.0"/>
+      <Real unit="m" start="0.5"/>
     </ScalarVariable>
     <ScalarVariable name="los_ki" valueReference="213" description="Integral LOS gain (0 = plain LOS)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1/s" start="0.1"/>
+      <Real unit="1/s" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="acceptance_radius" valueReference="214" description="Radius of the circle of acceptance around each waypoint" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m" start="0.5"/>
     </ScalarVariable>
     <ScalarVariable name="station_gain" valueReference="215" description="Station keeping: surge speed reference per metre of distance to the point" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1/s" start="0.5"/>
+      <Real unit="1/s" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="guidance" valueReference="301" description="Reference source: 0 = the z_ref, psi_ref, u_ref inputs; 1 = LOS guidance through the waypoints" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>

@@ -1,5 +1,5 @@
 //! The controller as an FMU: [`PidFmu`] implements the shared layer's
-//! [`fmi2_export::Model`] over the control laws of [`crate::control`].
+//! [`fmi2_export::Model`] over the control laws of [`amc_rov_control`].
 //!
 //! Timing (sampled data): `fmi2DoStep(t, h)` reads the inputs — the
 //! measurement at `t` — computes the command with the integrators advanced
@@ -9,8 +9,8 @@
 //! applies the command computed at `t` over `[t + h, t + 2h]`. Before the
 //! first step the outputs are 0.
 
-use crate::control::waypoints::parse_waypoints;
-use crate::control::{
+use amc_rov_control::waypoints::parse_waypoints;
+use amc_rov_control::{
     Command, Controller, ControllerState, Measurement, Mode, References, Settings, STATE_VALUES,
 };
 use fmi2_export::{resource_file, Access, Model, StepFailure, VarType, Variable};

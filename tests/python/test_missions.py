@@ -335,39 +335,39 @@ def test_tables_have_plant_and_controller_outputs(flown):
 
 def test_dive(metrics):
     m = metrics["dive"]
-    assert m["hold_depth_error_max_m"] < 0.05  # requirement: within 5 cm from 30 s on (measured 7 mm)
-    assert m["settling_time_2pct_s"] < 25.0  # 4 cm band; measured 16.5 s, +50 %
-    assert m["overshoot_pct"] < 10.0  # measured 2.5 % (5 cm); 20 cm allowed
-    assert abs(m["steady_state_error_m"]) < 0.01  # integral action vs the 0.1 N weight; measured 0.3 mm
+    assert m["hold_depth_error_max_m"] < 0.05  # requirement: within 5 cm from 30 s on (measured 3.5 mm)
+    assert m["settling_time_2pct_s"] < 12.5  # 4 cm band; measured 9.6 s (full thrust needs 9.3 s), +30 %
+    assert m["overshoot_pct"] < 5.0  # measured 1.1 % (2.2 cm); 10 cm allowed
+    assert abs(m["steady_state_error_m"]) < 0.01  # integral action vs the 0.1 N weight; measured 1.0 mm
     assert m["max_heading_error_deg"] < 2.0  # heading held while diving; measured 0
     assert m["max_horizontal_drift_m"] < 0.2  # no surge command; measured 0
-    assert 0 < m["energy_J"] < 20 and 0 < m["effort_V2s"] < 2000  # measured 9.5 J, 1235 V^2 s
+    assert 0 < m["energy_J"] < 20 and 0 < m["effort_V2s"] < 2000  # measured 9.9 J, 1307 V^2 s
 
 
 def test_heading_change(metrics):
     m = metrics["heading"]
-    assert m["settling_time_2pct_s"] < 35.0  # 1.8 deg band; measured 26 s, +35 %
-    assert m["overshoot_pct"] < 15.0  # measured 7.6 % (6.8 deg)
-    assert abs(m["steady_state_error_deg"]) < 2.0  # mean over the last 10 s; measured -1.0 deg
-    assert m["max_depth_error_m"] < 0.05  # depth held at 1 m during the turn; measured 8 mm
-    assert m["max_horizontal_drift_m"] < 0.5  # turns on the spot (u_ref = 0); measured 4 cm
+    assert m["settling_time_2pct_s"] < 4.5  # 1.8 deg band; measured 3.0 s, +50 %
+    assert m["overshoot_pct"] < 2.0  # measured 0.38 % (0.34 deg)
+    assert abs(m["steady_state_error_deg"]) < 1.0  # mean over the last 10 s; measured -0.29 deg
+    assert m["max_depth_error_m"] < 0.05  # depth held at 1 m during the turn; measured 5 mm
+    assert m["max_horizontal_drift_m"] < 0.2  # turns on the spot (u_ref = 0); measured 9 cm
 
 
 def test_survey(metrics):
     m = metrics["survey"]
     assert m["waypoints_reached"] == m["waypoints"] == 8  # requirement: every waypoint within 0.5 m
     assert m["mission_time_s"] < 200.0  # 46 m of path at 0.25 m/s cruise; measured 155 s, +30 %
-    assert m["cross_track_rms_m"] < 0.6  # 0.2 m/s cross current (80 % of cruise); measured 0.49 m
-    assert m["cross_track_max_m"] < 1.2  # corners included; measured 0.95 m
-    assert m["depth_rms_error_m"] < 0.01  # at 1.5 m; measured 0.1 mm
+    assert m["cross_track_rms_m"] < 0.15  # 0.2 m/s cross current (80 % of cruise), ILOS; measured 0.10 m
+    assert m["cross_track_max_m"] < 0.5  # corners included: the acceptance radius; measured 0.39 m
+    assert m["depth_rms_error_m"] < 0.01  # at 1.5 m; measured 0.3 mm
 
 
 def test_station_keeping(metrics):
     m = metrics["station"]
-    assert m["time_to_station_s"] < 15.0  # inside 0.5 m of the point; measured 6.7 s
-    assert m["station_error_rms_m"] < 0.25  # diagonal 0.1 m/s current, surge thrusters only; measured 0.14 m
-    assert m["station_error_max_m"] < 0.3  # measured 0.2 m
-    assert m["station_depth_error_max_m"] < 0.02  # measured 2.5 mm
+    assert m["time_to_station_s"] < 10.0  # inside 0.5 m of the point; measured 6.1 s, +60 %
+    assert m["station_error_rms_m"] < 0.1  # diagonal 0.1 m/s current, surge thrusters only; measured 0.069 m
+    assert m["station_error_max_m"] < 0.15  # it circles the point (no sway thruster); measured 0.097 m
+    assert m["station_depth_error_max_m"] < 0.02  # measured 2.4 mm
 
 
 @pytest.mark.parametrize("name", ["dive", "survey"])

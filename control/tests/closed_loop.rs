@@ -4,13 +4,13 @@
 //! delay (the command computed from the measurement at t_k drives the plant
 //! over [t_k+1, t_k+2]; over the first step the command is 0).
 //!
-//! Run `cargo test -p amc_rov_pid --release --test closed_loop -- --ignored
+//! Run `cargo test -p amc_rov_control --release --test closed_loop -- --ignored
 //! --nocapture` for the metrics table of the four missions.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
+use amc_rov_control::{Command, Controller, Measurement, Mode, References, Settings};
 use amc_rov_iv::plant::Plant;
 use amc_rov_iv::variables::{Input, Output, Param, RealVar};
-use amc_rov_pid::control::{Command, Controller, Measurement, Mode, References, Settings};
 use std::f64::consts::FRAC_PI_2;
 
 /// Communication step [s].

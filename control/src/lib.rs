@@ -1,3 +1,5 @@
+//! # Control laws of the AMC ROV-IV controller
+//!
 //! The controller of the AMC ROV-IV: depth, heading and surge-speed PID
 //! loops (Fossen 2011, ch. 12), a heading-priority thruster mixer and (I)LOS
 //! waypoint guidance (Fossen 2011, ch. 10; Fossen 2021, ch. 12).
@@ -6,6 +8,10 @@
 //! start of a communication step it computes the command for the step and
 //! advances its integrators over the step. Nothing in it panics or
 //! allocates, and for finite inputs every output is finite.
+//!
+//! A pure library without FMI code: the controller FMU (`controller/`,
+//! `amc_rov_pid`) wraps it, and its closed-loop tests fly it against the
+//! plant in-process.
 
 pub mod angles;
 pub mod guidance;
