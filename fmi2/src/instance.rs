@@ -246,15 +246,28 @@ impl<M: Model> Instance<M> {
         Ok(vars)
     }
 
-    /// `fmi2GetReal`: all value references are checked before anything is written.
-    pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> fmi2Status {
-        if let Err(status) = self.lookup_all(Call::GetReal, VarType::Real, vrs) {
+    /// A typed getter: all value references are checked before anything is
+    /// written, then `get` reads each.
+    fn read<T>(
+        &self,
+        call: Call,
+        kind: VarType,
+        vrs: &[u32],
+        values: &mut [T],
+        get: impl Fn(&M, u32) -> T,
+    ) -> fmi2Status {
+        if let Err(status) = self.lookup_all(call, kind, vrs) {
             return status;
         }
         for (slot, &vr) in values.iter_mut().zip(vrs) {
-            *slot = self.model.get_real(vr);
+            *slot = get(&self.model, vr);
         }
         fmi2OK
+    }
+
+    /// `fmi2GetReal`.
+    pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> fmi2Status {
+        self.read(Call::GetReal, VarType::Real, vrs, values, M::get_real)
     }
 
     /// `fmi2SetReal`: every value is checked first (value reference, whether
@@ -308,13 +321,13 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2GetInteger`.
     pub fn get_integer(&self, vrs: &[u32], values: &mut [i32]) -> fmi2Status {
-        if let Err(status) = self.lookup_all(Call::GetInteger, VarType::Integer, vrs) {
-            return status;
-        }
-        for (slot, &vr) in values.iter_mut().zip(vrs) {
-            *slot = self.model.get_integer(vr);
-        }
-        fmi2OK
+        self.read(
+            Call::GetInteger,
+            VarType::Integer,
+            vrs,
+            values,
+            M::get_integer,
+        )
     }
 
     /// `fmi2SetInteger`: fixed Integer parameters only before

@@ -59,18 +59,18 @@ pub enum fmi2Status {
     fmi2Pending = 5,
 }
 
-/// The importer's logger: `(env, instanceName, status, category, message, ...)`;
-/// `message` is a printf format, so we escape every `%`.
-pub type fmi2CallbackLogger = Option<
-    unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-        ...
-    ),
->;
+/// The importer's logger function: `(env, instanceName, status, category,
+/// message, ...)`; `message` is a printf format, so we escape every `%`.
+pub type fmi2LoggerFunction = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+);
+/// The importer's logger, possibly NULL.
+pub type fmi2CallbackLogger = Option<fmi2LoggerFunction>;
 /// The importer's allocator (unused: `canNotUseMemoryManagementFunctions`).
 pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>;
 /// The importer's deallocator (unused).

@@ -180,19 +180,7 @@ fn callbacks(with_logger: bool) -> fmi2CallbackFunctions {
     // passes no variadic arguments (its messages have no conversions).
     let variadic: fmi2CallbackLogger = if with_logger {
         // SAFETY: valid or NULL pointers (FMU-state handles are only looked up).
-        Some(unsafe {
-            std::mem::transmute::<
-                Plain,
-                unsafe extern "C" fn(
-                    fmi2ComponentEnvironment,
-                    fmi2String,
-                    fmi2Status,
-                    fmi2String,
-                    fmi2String,
-                    ...
-                ),
-            >(plain)
-        })
+        Some(unsafe { std::mem::transmute::<Plain, fmi2LoggerFunction>(plain) })
     } else {
         None
     };
