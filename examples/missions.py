@@ -29,7 +29,7 @@ import numpy as np  # noqa: E402
 
 from amc_rov import closed_loop  # noqa: E402
 from amc_rov.missions import (EFFORT_DOC, ENERGY_DOC, MISSIONS, Mission, format_metrics, run,  # noqa: E402
-                              stand_in_controller)
+                              stand_in_controller, wrap_angle)
 
 BACKENDS = {"fmpy": ["fmpy"], "libcosim": ["libcosim"], "both": ["fmpy", "libcosim"]}
 
@@ -80,8 +80,12 @@ def plot_mission(mission: Mission, tables: dict, out: Path) -> None:
     ax.legend(fontsize=7)
 
     ax = axes[1, 0]
-    ax.plot(t["time"], np.degrees(t["psi"]), label="psi")
-    ax.plot(t["time"], np.degrees(t["psi_d"]), "--", label="psi_d (controller)")
+    # unwrapped, and the reference drawn within half a turn of it, so a heading
+    # that crosses +-180 deg is a continuous line
+    psi = np.unwrap(t["psi"].to_numpy())
+    psi_d = psi + wrap_angle(t["psi_d"].to_numpy() - psi)
+    ax.plot(t["time"], np.degrees(psi), label="psi (unwrapped)")
+    ax.plot(t["time"], np.degrees(psi_d), "--", label="psi_d (controller)")
     ax.set_ylabel("heading [deg]")
     ax.set_title("heading")
     ax.legend(fontsize=7)

@@ -1,7 +1,7 @@
 //! The abuse suite: a few hundred bad calls through the C API of the built
 //! `.so` (function pointers resolved with `libloading`, as an importer does),
 //! grouped by class of bad input. For every case it records the status the
-//! project's documented policy (README "Errors", `src/fmi/instance.rs`)
+//! project's documented policy (README "Errors", `fmi2/src/instance.rs`)
 //! expects, the status observed, the wall time of the bad call, whether an
 //! `fmi2Error` came with a log line naming the function, whether a refused
 //! call left the instance exactly as it was (its serialized FMU state

@@ -65,7 +65,7 @@ const VR_H_MAX: u32 = 265;
 /// `fmi2LastSuccessfulTime`.
 const LAST_SUCCESSFUL_TIME: c_int = 2;
 /// The FMU's documented tolerance on `currentCommunicationPoint`
-/// (`TIME_SLACK_OF_STEP`, `TIME_SLACK_ULPS` in src/fmi/instance.rs).
+/// (`TIME_SLACK_OF_STEP`, `TIME_SLACK_ULPS` in fmi2/src/instance.rs).
 const TIME_SLACK_OF_STEP: f64 = 1e-3;
 const TIME_SLACK_ULPS: f64 = 64.0;
 
