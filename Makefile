@@ -101,7 +101,7 @@ CARGO_FUZZ_VERSION := 0.13.2
 
 test: check-memory
 
-check-memory: $(SO)
+check-memory: $(SO) $(PID_SO)
 	bash tools/check_memory.sh
 
 reliability: fmu

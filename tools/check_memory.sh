@@ -14,6 +14,7 @@
 #     definitely lost, or the check itself is broken.
 # Fails on any definitely lost byte, any valgrind error, or any unexpected
 # FMI status. Writes target/reliability/memory.json for tools/reliability.py.
+# Then the controller FMU's C-API tests run under valgrind the same way (below).
 set -euo pipefail
 
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -120,3 +121,35 @@ if not ok:
     sys.exit(1)
 print(f"check_memory: OK in {int(vg_ms) / 1000:.1f} s under valgrind; wrote {out}")
 PY
+
+# The controller FMU (amc_rov_pid): its C-API tests (controller/tests/c_api.rs:
+# every call through the dlopen'ed libamc_rov_pid.so, FMU states, corrupt
+# states, bad waypoints, 6 000 random calls) under the same valgrind options.
+# valgrind's exit status is 1 on any error or definitely lost byte, else the
+# test binary's own (0 only if every test passed).
+ctl_bin="$(cargo test --release -p amc_rov_pid --test c_api --no-run --message-format=json 2>/dev/null |
+    python3 -c 'import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if (m.get("reason") == "compiler-artifact" and m["target"]["name"] == "c_api"
+            and "amc_rov_pid" in m["package_id"] and m.get("executable")):
+        print(m["executable"])')"
+if [ ! -x "$ctl_bin" ]; then
+    echo "check_memory: could not build controller/tests/c_api.rs" >&2
+    exit 1
+fi
+ctl_log="$out_dir/memory_controller_valgrind.log"
+echo "check_memory: valgrind, the controller's C-API tests"
+t0=$(now_ms)
+ctl_status=0
+"${vg[@]}" --log-file="$ctl_log" "$ctl_bin" --test-threads=1 -q \
+    >"$out_dir/memory_controller.out" 2>&1 || ctl_status=$?
+ctl_ms=$(( $(now_ms) - t0 ))
+sed -n 's/^==[0-9]*== *//; /definitely lost:\|indirectly lost:\|possibly lost:\|ERROR SUMMARY\|All heap blocks were freed/p' \
+    "$ctl_log" | sed 's/^/  /'
+if [ "$ctl_status" -ne 0 ]; then
+    cat "$out_dir/memory_controller.out"
+    echo "check_memory: controller FAILED (status $ctl_status; see $ctl_log)"
+    exit 1
+fi
+echo "check_memory: controller OK in $(( ctl_ms / 1000 )) s under valgrind"
