@@ -29,15 +29,6 @@
 use super::angles::ssa;
 use super::pid::limit_symmetric;
 
-/// Distance \[m\] to the station-keeping point inside which the heading
-/// reference is held instead of following the bearing, whose direction is
-/// undefined at the point itself and swings quickly close to it. Small on
-/// purpose: inside it the vehicle (which has no sway thruster) cannot
-/// correct a lateral drift, and in closed loop a 0.1–0.3 m radius made the
-/// station-keeping limit cycle in a cross current 2–4 times larger than
-/// 0.05 m did.
-pub const HOLD_RADIUS: f64 = 0.05;
-
 /// The guidance parameters (a subset of the controller settings).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LosParams {
@@ -161,36 +152,43 @@ pub fn segment_finished(pos: [f64; 2], from: [f64; 2], to: [f64; 2], radius: f64
 }
 
 /// Station-keeping references at `point` for a vehicle at `pos` with
-/// heading `psi`: heading = bearing to the point (or `held_heading` within
-/// [`HOLD_RADIUS`]), surge = `station_gain · d · cos(bearing − ψ)` (the
-/// position error along the body x axis) limited to ±`cruise_speed`; the
-/// speed PID's integrator then supplies the thrust that cancels the current.
-/// Returns `(ψ_d, u_d)`.
-///
-/// In a current along the line of approach the vehicle settles exactly on
-/// the point, facing upstream; in a current across it, the bearing's
-/// sensitivity to a lateral offset (1/distance) makes it circle the point
-/// in a limit cycle of a few centimetres (measured in `tests/closed_loop.rs`).
-/// Bearing-from-a-point-behind-the-vehicle variants were tried and were
-/// worse (slow, poorly damped weathervaning).
+/// heading `psi`, weathervaning: the vehicle has no sway thruster, so it can
+/// hold a point in a current only facing upstream, and the upstream
+/// direction is not measured. Outside the circle of acceptance the heading
+/// reference is the bearing to the point and the weathervane direction
+/// `line` follows it; inside, the vehicle follows (LOS, lookahead Δ) the line
+/// through the point with direction `line`, and `line` turns slowly toward
+/// the vehicle's own heading (rate [`WEATHERVANE_RATE`]): holding the line in
+/// a cross current takes a crab angle, which turns the line until the crab
+/// vanishes, i.e. until it points upstream. The surge reference is
+/// `station_gain · (position error along the body x axis)`, limited to
+/// ±`cruise_speed`; the speed PID's integrator supplies the thrust that
+/// cancels the current. Returns `(ψ_d, u_d, line)`.
 pub fn station_keeping(
     pos: [f64; 2],
     psi: f64,
     point: [f64; 2],
-    held_heading: f64,
+    line: f64,
     params: &LosParams,
-) -> (f64, f64) {
+    dt: f64,
+) -> (f64, f64, f64) {
     let (dx, dy) = (point[0] - pos[0], point[1] - pos[1]);
-    let psi_d = if dx.hypot(dy) > HOLD_RADIUS {
-        dy.atan2(dx)
-    } else {
-        held_heading
-    };
     let (sin, cos) = psi.sin_cos();
     let along_body_x = dx * cos + dy * sin;
     let u_d = limit_symmetric(params.station_gain * along_body_x, params.cruise_speed);
-    (psi_d, u_d)
+    if dx.hypot(dy) > params.acceptance_radius {
+        let bearing = dy.atan2(dx);
+        return (bearing, u_d, bearing);
+    }
+    let (_, e) = track_errors(point, line, pos);
+    let psi_d = los_heading(line, e, params.lookahead, 0.0, 0.0);
+    let turned = ssa(line + WEATHERVANE_RATE * dt.max(0.0) * ssa(psi - line));
+    (psi_d, u_d, if turned.is_finite() { turned } else { line })
 }
+
+/// Rate [1/s] at which the station-keeping line turns toward the vehicle's
+/// heading (see [`station_keeping`]).
+pub const WEATHERVANE_RATE: f64 = 0.2;
 
 /// The guidance state (part of the controller's FMU state).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -208,7 +206,8 @@ pub struct GuidanceState {
     /// Drift estimate (≈ current / speed, NED) carried across waypoint
     /// switches, see [`carry_over_switch`].
     pub drift: [f64; 2],
-    /// Heading reference kept when no bearing or path defines one \[rad\].
+    /// Heading reference kept when no path defines one; in station keeping
+    /// the direction of the weathervaning line (see [`station_keeping`]) \[rad\].
     pub held_heading: f64,
 }
 
@@ -311,11 +310,13 @@ pub fn guide(
         };
     };
     let (psi_d, u_d) = if station_keeping_on {
-        station_keeping(pos, psi, [last[0], last[1]], state.held_heading, params)
+        let (psi_d, u_d, line) =
+            station_keeping(pos, psi, [last[0], last[1]], state.held_heading, params, dt);
+        state.held_heading = line;
+        (psi_d, u_d)
     } else {
         (state.held_heading, 0.0)
     };
-    state.held_heading = psi_d;
     GuidanceOutput {
         psi_d,
         z_d: last[2],
@@ -416,25 +417,43 @@ mod tests {
     }
 
     #[test]
-    fn station_keeping_points_at_the_point_and_holds_inside_the_radius() {
+    fn station_keeping_approaches_by_bearing_then_weathervanes_on_a_line() {
         let p = LosParams {
             station_gain: 0.5,
             cruise_speed: 0.3,
+            acceptance_radius: 0.5,
+            lookahead: 0.5,
             ..P
         };
-        // Point 1 m east of the vehicle, heading north:
-        // bearing 90°, surge reference 0.5·1·cos(90°) = 0.
-        let (psi_d, u_d) = station_keeping([0.0, 0.0], 0.0, [0.0, 1.0], 0.7, &p);
+        // Outside the circle: point 1 m east, heading north: bearing 90°,
+        // surge reference 0.5·1·cos(90°) = 0, and the line follows the bearing.
+        let (psi_d, u_d, line) = station_keeping([0.0, 0.0], 0.0, [0.0, 1.0], 0.7, &p, 0.02);
         assert!((psi_d - FRAC_PI_2).abs() < 1e-15 && u_d.abs() < 1e-15);
+        assert_eq!(line, psi_d);
         // Facing it: 0.5 m/s clamped to the cruise speed.
-        let (_, u_d) = station_keeping([0.0, 0.0], FRAC_PI_2, [0.0, 1.0], 0.7, &p);
+        let (_, u_d, _) = station_keeping([0.0, 0.0], FRAC_PI_2, [0.0, 1.0], 0.7, &p, 0.02);
         assert!((u_d - 0.3).abs() < 1e-15);
         // Behind the vehicle: negative surge reference.
-        let (_, u_d) = station_keeping([0.0, 0.0], 0.0, [-0.4, 0.0], 0.7, &p);
+        let (_, u_d, _) = station_keeping([0.0, 0.0], 0.0, [-0.4, 0.0], 0.7, &p, 0.02);
         assert!((u_d + 0.2).abs() < 1e-15);
-        // Inside the hold radius (and exactly at the point): held heading, finite.
-        let (psi_d, u_d) = station_keeping([1.0, 1.0], 2.0, [1.0, 1.0], 0.7, &p);
-        assert_eq!((psi_d, u_d), (0.7, 0.0));
+        // Inside: LOS on the line through the point with direction `line`
+        // (north): 0.1 m right (east) of it steers left by atan(0.1/0.5).
+        let (psi_d, _, line) = station_keeping([0.0, 0.1], 0.3, [0.0, 0.0], 0.0, &p, 0.5);
+        assert!(
+            (psi_d + (0.1f64 / 0.5).atan()).abs() < 1e-12,
+            "psi_d = {psi_d}"
+        );
+        // The line turns toward the heading 0.3 at WEATHERVANE_RATE per second.
+        assert!(
+            (line - WEATHERVANE_RATE * 0.5 * 0.3).abs() < 1e-15,
+            "line = {line}"
+        );
+        // Exactly at the point: finite, on the line.
+        let (psi_d, u_d, line) = station_keeping([1.0, 1.0], 2.0, [1.0, 1.0], 0.7, &p, 0.02);
+        assert!(
+            (psi_d - 0.7).abs() < 1e-15 && u_d == 0.0 && line.is_finite(),
+            "{psi_d} {u_d} {line}"
+        );
     }
 
     /// Kinematic vehicle with perfect heading tracking, water speed `U`

@@ -75,8 +75,9 @@ pub struct Settings {
 /// and ILOS gain 0.3 1/s from a sweep of 0.4–3 m and 0.05–1.2 1/s (steady
 /// cross-track rms 0.020 m; 0.4 m gave 0.014 m but 0.5 m, about the
 /// vehicle's turning radius, was kept for margin); acceptance radius 0.5 m;
-/// station gain 0.3 1/s gave the smallest station-keeping limit cycle of
-/// 0.1–1 1/s.
+/// station gain 0.3 1/s (with the weathervaning station keeping, 0.2–1 1/s
+/// all hold the point to 1–2 mm in a 0.1 m/s cross current, settling in
+/// 16–26 s; 0.3 kept).
 impl Default for Settings {
     fn default() -> Self {
         Settings {

@@ -346,6 +346,8 @@ fn print_metrics() {
     for (name, cur) in [
         ("north 0.1", [0.1, 0.0, 0.0]),
         ("diagonal 0.1", [0.0707, 0.0707, 0.0]),
+        ("east 0.1", [0.0, 0.1, 0.0]),
+        ("south-west 0.1", [-0.0707, -0.0707, 0.0]),
     ] {
         let st = station_metrics(&station_with(cur), 100.0);
         println!(
@@ -478,31 +480,44 @@ fn plain_los_keeps_the_steady_error_theory_predicts_and_ilos_removes_it() {
 #[test]
 fn station_keeping_in_a_current() {
     // Current along the approach (north, 0.1 m/s): the vehicle settles
-    // facing the point from downstream; measured error below 1e-4 m.
+    // facing the point from downstream; measured error below 1e-12 m.
     let north = station_metrics(&station_with([0.1, 0.0, 0.0]), 100.0);
     let ts = north.settling.expect("never within 0.25 m");
-    assert!(ts < 20.0, "settling {ts} s (measured 8 s)");
+    assert!(ts < 20.0, "settling {ts} s (measured 8.0 s)");
     assert!(
         north.rms < 0.01 && north.max < 0.01,
         "{} {}",
         north.rms,
         north.max
     );
-    // Diagonal current (0.1 m/s towards north-east): the bearing law's gain
-    // grows as 1/distance near the point, and the under-actuated vehicle
-    // (no sway thruster) orbits it in a small limit cycle: measured rms
-    // 0.068 m, max 0.078 m over the last 100 s; bounds 0.10 / 0.12 m
-    // (about 50 % margin, and well inside the 0.5 m acceptance radius).
-    let diag = station_metrics(&station_with([0.0707, 0.0707, 0.0]), 100.0);
-    assert!(
-        diag.settling.is_some_and(|t| t < 20.0),
-        "{:?}",
-        diag.settling
-    );
-    assert!(diag.rms < 0.10, "diagonal rms {} m", diag.rms);
-    assert!(diag.max < 0.12, "diagonal max {} m", diag.max);
-    // Requirement: depth within 5 cm (measured < 1 mm).
-    assert!(north.depth_max < 0.05 && diag.depth_max < 0.05);
+    // Currents across the approach (north-east, east; and south-west, from
+    // behind): the vehicle has no sway thruster, so it can hold the point
+    // only facing upstream; the weathervaning line turns until it does.
+    // Before it (bearing-only law) the vehicle circled the point at 0.068 m
+    // rms. Measured over the last 100 s of 300: rms 1.3 / 0.9 / 0.4 mm, max
+    // 1.8 / 1.2 / 0.6 mm; settling 17.7 / 20.6 / 8.3 s. Bounds: 1 cm (about
+    // 5x the largest), 35 s.
+    for (name, current) in [
+        ("north-east", [0.0707, 0.0707, 0.0]),
+        ("east", [0.0, 0.1, 0.0]),
+        ("south-west", [-0.0707, -0.0707, 0.0]),
+    ] {
+        let m = station_metrics(&station_with(current), 100.0);
+        assert!(
+            m.settling.is_some_and(|t| t < 35.0),
+            "{name}: settling {:?}",
+            m.settling
+        );
+        assert!(
+            m.rms < 0.01 && m.max < 0.01,
+            "{name}: rms {} max {} m",
+            m.rms,
+            m.max
+        );
+        // Requirement: depth within 5 cm (measured < 1 mm).
+        assert!(m.depth_max < 0.05, "{name}: depth {}", m.depth_max);
+    }
+    assert!(north.depth_max < 0.05);
 }
 
 /// The plant's thrust coefficients scaled by `sk`, its surge, heave and

@@ -365,9 +365,12 @@ def test_survey(metrics):
 def test_station_keeping(metrics):
     m = metrics["station"]
     assert m["time_to_station_s"] < 10.0  # inside 0.5 m of the point; measured 6.1 s, +60 %
-    assert m["station_error_rms_m"] < 0.1  # diagonal 0.1 m/s current, surge thrusters only; measured 0.069 m
-    assert m["station_error_max_m"] < 0.15  # it circles the point (no sway thruster); measured 0.097 m
-    assert m["station_depth_error_max_m"] < 0.02  # measured 2.4 mm
+    # Diagonal 0.1 m/s current, no sway thruster: the weathervaning line turns the vehicle
+    # upstream (before it, a bearing-only law circled the point at 0.069 m rms).
+    assert m["station_error_rms_m"] < 0.025  # from 30 s on, still converging; measured 0.0135 m
+    assert m["station_error_max_m"] < 0.06  # the 30-50 s swing; measured 0.041 m
+    assert m["final_distance_m"] < 0.01  # at 120 s; measured 3.0 mm
+    assert m["station_depth_error_max_m"] < 0.02  # measured 2.3 mm
 
 
 @pytest.mark.parametrize("name", ["dive", "survey"])
