@@ -70,6 +70,7 @@ test: test-rust test-python
 test-rust: fmu
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets --release -- -D warnings
+	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 	cargo test --workspace --release
 
 test-python: fmu $(ROV) $(VENV)/.installed

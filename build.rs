@@ -386,7 +386,7 @@ fn generate_group(out: &mut String, g: &Group) -> std::fmt::Result {
             .as_ref()
             .and_then(|r| r.unit.as_deref())
             .unwrap_or("");
-        writeln!(out, "    /// {d} [{unit}].")?;
+        writeln!(out, "    /// {d} \\[{unit}\\].")?;
         writeln!(out, "    {},", v.name)?;
     }
     writeln!(out, "}}\n")?;
@@ -467,7 +467,7 @@ fn generate_group(out: &mut String, g: &Group) -> std::fmt::Result {
             .as_ref()
             .and_then(|r| r.unit.as_deref())
             .unwrap_or("");
-        writeln!(out, "    /// {d} [{unit}].")?;
+        writeln!(out, "    /// {d} \\[{unit}\\].")?;
         writeln!(out, "    pub {}: {},", v.name, g.ty)?;
     }
     writeln!(out, "}}\n")?;

@@ -1,9 +1,9 @@
-//! Parameter files: a TOML table `[parameters]` whose keys are Real
+//! Parameter files: a TOML table `\[parameters\]` whose keys are Real
 //! parameter names of the model description and whose values are
 //! `{ value = <number>, unit = "<the parameter's unit>" }`.
 //!
 //! ```toml
-//! [parameters]
+//! \[parameters\]
 //! X_uu = { value = -26.1, unit = "kg/m" }
 //! t1_k_fwd = { value = 0.43, unit = "N/V" }
 //! ```

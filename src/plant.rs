@@ -50,7 +50,7 @@ pub struct Snapshot {
     pub start: OutputValues,
     /// The integrated state (meaningful once initialized).
     pub state: StateVector,
-    /// Simulation time [s].
+    /// Simulation time \[s\].
     pub time: f64,
 }
 
@@ -199,7 +199,7 @@ impl Plant {
         self.vehicle.is_some()
     }
 
-    /// Current simulation time [s].
+    /// Current simulation time \[s\].
     pub fn time(&self) -> f64 {
         self.snap.time
     }

@@ -2,10 +2,10 @@
 //! squares on the integrated equations of motion (see
 //! `amc_rov_iv::coefficients::identify` and docs/identification.md).
 //!
-//! A log is a CSV file with a header row. Columns: `time` [s] and `test`
+//! A log is a CSV file with a header row. Columns: `time` \[s\] and `test`
 //! (`surge`, `heave`, `yaw`, `roll_decay`, `pitch_decay`) always; then any
-//! of `u1, u2, u3` [V], `x, y, z` [m], `phi, theta, psi` [rad],
-//! `u, v, w` [m/s], `p, q, r` [rad/s]. Each test needs:
+//! of `u1, u2, u3` \[V\], `x, y, z` \[m\], `phi, theta, psi` \[rad\],
+//! `u, v, w` \[m/s\], `p, q, r` \[rad/s\]. Each test needs:
 //!
 //! | test | needs | uses if present (else 0) |
 //! |---|---|---|
@@ -36,13 +36,13 @@ pub struct Args {
     /// u, v, w, p, q, r; the columns a test does not need may be missing).
     #[arg(required = true, value_name = "LOG.csv")]
     logs: Vec<PathBuf>,
-    /// Prior parameter file (TOML, [parameters]); keys it lacks take the built-in defaults.
+    /// Prior parameter file (TOML, \[parameters\]); keys it lacks take the built-in defaults.
     #[arg(long, value_name = "PATH")]
     prior: Option<PathBuf>,
     /// Write the fitted coefficients (only those) as a parameter file.
     #[arg(long, value_name = "PATH")]
     out: Option<PathBuf>,
-    /// Integration window [s]; default 0.5 for surge/heave/yaw, 0.25 for the decays.
+    /// Integration window \[s\]; default 0.5 for surge/heave/yaw, 0.25 for the decays.
     #[arg(long, value_name = "SECONDS")]
     window: Option<f64>,
     /// Tests whose inertia is taken from the prior (comma-separated test names).

@@ -27,7 +27,7 @@ fn truth() -> Parameters {
     p
 }
 
-/// Voltage levels [V], 2 s each after 2 s at rest.
+/// Voltage levels \[V\], 2 s each after 2 s at rest.
 const LEVELS: [f64; 16] = [
     8.0, 3.0, 12.0, 0.0, -6.0, -12.0, -2.0, 6.0, 12.0, 4.0, 0.0, -10.0, -4.0, 10.0, 1.0, -8.0,
 ];

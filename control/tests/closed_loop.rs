@@ -13,7 +13,7 @@ use amc_rov_iv::plant::Plant;
 use amc_rov_iv::variables::{Input, Output, Param, RealVar};
 use std::f64::consts::FRAC_PI_2;
 
-/// Communication step [s].
+/// Communication step \[s\].
 const H: f64 = 0.02;
 
 const ETA: [Output; 6] = [
@@ -45,7 +45,7 @@ struct Scenario {
     refs: References,
     /// Plant start values (initial conditions).
     start: Vec<(Output, f64)>,
-    /// Current [north, east, down] [m/s].
+    /// Current [north, east, down] \[m/s\].
     current: [f64; 3],
     duration: f64,
     /// Plant parameters changed from their defaults.
@@ -210,7 +210,7 @@ fn station_with(current: [f64; 3]) -> Vec<Sample> {
 
 // ---------------------------------------------------------------- metrics
 
-/// Time [s] from which the step missions count as settled for the
+/// Time \[s\] from which the step missions count as settled for the
 /// "error after settling" metric (a fixed time, so the metric is not
 /// tautological with the settling time).
 const AFTER_T: f64 = 15.0;
@@ -521,7 +521,7 @@ fn station_keeping_in_a_current() {
 }
 
 /// The plant's thrust coefficients scaled by `sk`, its surge, heave and
-/// yaw damping by `sd`, and every thruster lag set to `tau` [s].
+/// yaw damping by `sd`, and every thruster lag set to `tau` \[s\].
 fn perturbed(sk: f64, sd: f64, tau: f64) -> Vec<(Param, f64)> {
     let p = *Plant::new().parameters();
     vec![

@@ -5,7 +5,7 @@
 //! Each function (1) refuses a NULL instance with `fmi2Error`, (2) runs its body
 //! under `catch_unwind`, so no panic crosses into the importer, (3) checks
 //! the calling sequence, (4) turns pointers into slices after checking them
-//! against NULL, and (5) hands over to the safe [`Instance`] methods.
+//! against NULL, and (5) hands over to the safe `Instance` methods.
 #![allow(non_snake_case)]
 
 use super::instance::Instance;

@@ -113,7 +113,7 @@ pub trait Model: Clone + Debug + Send + 'static {
     /// Sets a String variable (checked at initialization).
     fn set_string(&mut self, vr: u32, value: &str);
 
-    /// The model's time [s].
+    /// The model's time \[s\].
     fn time(&self) -> f64;
     /// `fmi2SetupExperiment`: start time (finite) and the importer's
     /// tolerance (positive and finite when given).

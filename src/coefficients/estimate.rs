@@ -19,7 +19,7 @@
 //!   over the arm, `½ ρ C_d ∫|s|³ dA`, the two velocity components of a
 //!   rotation about an axis taken independently.
 //! - **Linear damping**: the quadratic drag of every strip linearised at one
-//!   local flow speed `U_lin` (`[hydrodynamics] linearisation_speed`):
+//!   local flow speed `U_lin` (`\[hydrodynamics\] linearisation_speed`):
 //!   `½ ρ C_d U_lin A` in translation, `½ ρ C_d U_lin ∫ s² dA` in rotation.
 //! - **Thrusters**: as given, positions relative to G, directions normalized.
 
@@ -587,11 +587,11 @@ pub struct Estimate {
     pub vehicle: String,
     /// Coefficients in model-description order.
     pub coefficients: Vec<Coefficient>,
-    /// G in the description's design frame [m].
+    /// G in the description's design frame \[m\].
     pub design_cg: [f64; 3],
-    /// CB in the design frame [m].
+    /// CB in the design frame \[m\].
     pub design_cb: [f64; 3],
-    /// How far the components marked `trim` were slid along x [m].
+    /// How far the components marked `trim` were slid along x \[m\].
     pub trim_shift: f64,
 }
 
@@ -1241,15 +1241,15 @@ pub fn parameters_markdown(estimate: &Estimate, description_path: &str) -> Strin
 /// The margins of the two straight-line stability criteria.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StabilityMargins {
-    /// Analytic full-voltage surge speed, root of `2 k_fwd u_max = −X_u u − X_uu u²` [m/s].
+    /// Analytic full-voltage surge speed, root of `2 k_fwd u_max = −X_u u − X_uu u²` \[m/s\].
     pub surge_speed: f64,
-    /// Sway–yaw damping product `Y_v N_r` [kg²·m/s²].
+    /// Sway–yaw damping product `Y_v N_r` \[kg²·m/s²\].
     pub yaw_damping: f64,
     /// Destabilising Munk yaw term `(m − X_u̇)(X_u̇ − Y_v̇) u₀²`.
     pub yaw_munk: f64,
-    /// Pitch restoring stiffness `z_g W − z_b B` [N·m/rad].
+    /// Pitch restoring stiffness `z_g W − z_b B` \[N·m/rad\].
     pub pitch_restoring: f64,
-    /// Destabilising Munk pitch moment per radian `(X_u̇ − Z_ẇ) u₀²` [N·m/rad].
+    /// Destabilising Munk pitch moment per radian `(X_u̇ − Z_ẇ) u₀²` \[N·m/rad\].
     pub pitch_munk: f64,
 }
 

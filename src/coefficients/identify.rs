@@ -89,35 +89,35 @@ pub enum TestKind {
 /// A column of a pool-test log (named as in the CSV header).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Channel {
-    /// Thruster 1 voltage [V].
+    /// Thruster 1 voltage \[V\].
     U1,
-    /// Thruster 2 voltage [V].
+    /// Thruster 2 voltage \[V\].
     U2,
-    /// Thruster 3 voltage [V].
+    /// Thruster 3 voltage \[V\].
     U3,
-    /// North position [m] (not used by any fit).
+    /// North position \[m\] (not used by any fit).
     X,
-    /// East position [m] (not used by any fit).
+    /// East position \[m\] (not used by any fit).
     Y,
-    /// Depth [m] (not used by any fit).
+    /// Depth \[m\] (not used by any fit).
     Z,
-    /// Roll angle [rad].
+    /// Roll angle \[rad\].
     Phi,
-    /// Pitch angle [rad].
+    /// Pitch angle \[rad\].
     Theta,
-    /// Yaw angle [rad] (not used by any fit).
+    /// Yaw angle \[rad\] (not used by any fit).
     Psi,
-    /// Surge velocity [m/s].
+    /// Surge velocity \[m/s\].
     U,
-    /// Sway velocity [m/s] (not used by any fit).
+    /// Sway velocity \[m/s\] (not used by any fit).
     V,
-    /// Heave velocity [m/s].
+    /// Heave velocity \[m/s\].
     W,
-    /// Roll rate [rad/s].
+    /// Roll rate \[rad/s\].
     P,
-    /// Pitch rate [rad/s].
+    /// Pitch rate \[rad/s\].
     Q,
-    /// Yaw rate [rad/s].
+    /// Yaw rate \[rad/s\].
     R,
 }
 
@@ -240,7 +240,7 @@ impl TestKind {
         }
     }
 
-    /// Default integration window [s]: 0.5 s for the step tests (several
+    /// Default integration window \[s\]: 0.5 s for the step tests (several
     /// windows per step of a few seconds), 0.25 s for the decays (an eighth
     /// of the AMC ROV-IV's 1.9 s roll period; a window must be short
     /// against the oscillation, or its integrals average the motion away).
@@ -342,7 +342,7 @@ pub struct Run {
     pub kind: TestKind,
     /// Where the data came from (file and first row), for messages.
     pub source: String,
-    /// Sample times, strictly increasing [s].
+    /// Sample times, strictly increasing \[s\].
     pub time: Vec<f64>,
     /// Measured channels, each as long as `time`.
     pub channels: BTreeMap<Channel, Vec<f64>>,
@@ -351,7 +351,7 @@ pub struct Run {
 /// Settings of a fit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options {
-    /// Length of the integration windows of eq. (2) [s]; each window spans
+    /// Length of the integration windows of eq. (2) \[s\]; each window spans
     /// the fewest samples covering at least this long. `None`: each test
     /// type's [`TestKind::default_window`].
     pub window: Option<f64>,
@@ -362,7 +362,7 @@ pub struct Options {
     /// roll/pitch decay: `z_g W − z_b B`) instead of taking it from the prior.
     pub fit_restoring: BTreeSet<TestKind>,
     /// Fit a constant bias `b` of the measured velocity (`ν = ν_m − b`)
-    /// with the coefficients (see [`solve`]).
+    /// with the coefficients (see `solve`).
     pub fit_bias: bool,
 }
 

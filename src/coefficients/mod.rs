@@ -11,7 +11,7 @@
 //!   coefficient group changed by ±20 %, and the report `docs/coefficients.md`.
 //!
 //! Parameter files (read by the FMU's `parameter_file`, see
-//! [`crate::parameter_file`]) are TOML with one table `[parameters]`:
+//! [`crate::parameter_file`]) are TOML with one table `\[parameters\]`:
 //! `X_uu = { value = -26.1, unit = "kg/m" }`.
 
 pub mod estimate;
@@ -23,7 +23,7 @@ use crate::variables::Param;
 use std::fmt::Write as _;
 
 /// A parameter file: a header comment (each line prefixed with `# `), then
-/// `[parameters]` with one `name = { value = …, unit = "…" }` line per value,
+/// `\[parameters\]` with one `name = { value = …, unit = "…" }` line per value,
 /// the value in Rust's shortest round-trip form (read back exactly).
 pub fn parameter_file_text(header: &str, values: &[(Param, f64)]) -> String {
     let mut out = String::new();

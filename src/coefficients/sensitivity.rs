@@ -108,18 +108,18 @@ impl Group {
 /// The four manoeuvre results.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Metrics {
-    /// Steady surge speed with both main thrusters at 12 V [m/s].
+    /// Steady surge speed with both main thrusters at 12 V \[m/s\].
     pub surge_speed: f64,
-    /// Steady turn rate with u1 = 12 V, u2 = 4 V [rad/s].
+    /// Steady turn rate with u1 = 12 V, u2 = 4 V \[rad/s\].
     pub turn_rate: f64,
-    /// Steady heave speed with the vertical thruster at 12 V (down > 0) [m/s].
+    /// Steady heave speed with the vertical thruster at 12 V (down > 0) \[m/s\].
     pub sink_rate: f64,
-    /// Roll period of the free decay from 5° [s]; NaN if it does not
+    /// Roll period of the free decay from 5° \[s\]; NaN if it does not
     /// oscillate within the simulated time.
     pub roll_period: f64,
 }
 
-/// Communication step of the manoeuvres [s] (RK4 substeps of `h_max`).
+/// Communication step of the manoeuvres \[s\] (RK4 substeps of `h_max`).
 const STEP: f64 = 0.05;
 
 fn settle(v: &Vehicle, held: &HeldInputs, seconds: f64) -> Result<OutputValues, ParameterError> {
@@ -425,7 +425,7 @@ pub const BLUEROV2: [Reference; 18] = [
     },
 ];
 
-/// The linearisation speeds whose stability margins the report compares [m/s].
+/// The linearisation speeds whose stability margins the report compares \[m/s\].
 pub const LINEARISATION_SPEEDS: [f64; 4] = [0.1, 0.15, 0.25, 0.5];
 
 /// The report `docs/coefficients.md`.

@@ -4,15 +4,15 @@
 //! ```toml
 //! name = "my ROV"
 //!
-//! [water]
+//! \[water\]
 //! density = 1000.0              # kg/m3
 //! kinematic_viscosity = 1.0e-6  # m2/s
 //!
-//! [measured]                  # optional: weighed and displaced totals
+//! \[measured\]                  # optional: weighed and displaced totals
 //! mass = 3.1                    # kg
 //! volume = 3.0e-3               # m3
 //!
-//! [hydrodynamics]
+//! \[hydrodynamics\]
 //! reynolds_speed = 0.5          # m/s, speed at which drag coefficients are taken
 //! linearisation_speed = 0.25    # m/s, local speed of the linear damping
 //!
@@ -23,7 +23,7 @@
 //! length = 0.48
 //! diameter = 0.0213
 //! wall = 0.002
-//! density = 1400.0                # material; or `mass = ...` [kg]
+//! density = 1400.0                # material; or `mass = ...` \[kg\]
 //! flooded = true
 //! ends = "joined"
 //!
@@ -99,11 +99,11 @@ pub enum Ends {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Water {
-    /// Density ρ [kg/m³].
+    /// Density ρ \[kg/m³\].
     pub density: f64,
-    /// Kinematic viscosity ν [m²/s], for Reynolds numbers.
+    /// Kinematic viscosity ν \[m²/s\], for Reynolds numbers.
     pub kinematic_viscosity: f64,
-    /// Acceleration of gravity [m/s²].
+    /// Acceleration of gravity \[m/s²\].
     #[serde(default = "standard_gravity")]
     pub gravity: f64,
 }
@@ -116,10 +116,10 @@ fn standard_gravity() -> f64 {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Hydrodynamics {
-    /// Speed for the Reynolds numbers of the drag coefficients [m/s].
+    /// Speed for the Reynolds numbers of the drag coefficients \[m/s\].
     pub reynolds_speed: f64,
     /// Local flow speed at which the quadratic drag of every strip is
-    /// linearised into the linear damping [m/s].
+    /// linearised into the linear damping \[m/s\].
     pub linearisation_speed: f64,
 }
 
@@ -129,9 +129,9 @@ pub struct Hydrodynamics {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Measured {
-    /// Mass (weight in air) [kg].
+    /// Mass (weight in air) \[kg\].
     pub mass: Option<f64>,
-    /// Displaced volume [m³].
+    /// Displaced volume \[m³\].
     pub volume: Option<f64>,
 }
 
@@ -148,18 +148,18 @@ pub struct Cylinder {
     pub name: String,
     /// The body axis the cylinder lies along.
     pub axis: Axis,
-    /// Centre in the design frame [m].
+    /// Centre in the design frame \[m\].
     pub centre: [f64; 3],
-    /// Length [m].
+    /// Length \[m\].
     pub length: f64,
-    /// Outer diameter [m].
+    /// Outer diameter \[m\].
     pub diameter: f64,
-    /// Wall thickness [m]; absent = solid. A sealed cylinder with a wall has
+    /// Wall thickness \[m\]; absent = solid. A sealed cylinder with a wall has
     /// end caps of the same thickness.
     pub wall: Option<f64>,
-    /// Material density [kg/m³] (mass = density × material volume).
+    /// Material density \[kg/m³\] (mass = density × material volume).
     pub density: Option<f64>,
-    /// Mass [kg], instead of `density` (a housing with its contents).
+    /// Mass \[kg\], instead of `density` (a housing with its contents).
     pub mass: Option<f64>,
     /// Flooded (bore full of water, displaces only its material) or sealed
     /// (displaces its whole outer volume).
@@ -183,13 +183,13 @@ pub struct Cylinder {
 pub struct Cuboid {
     /// Label in the contribution tables.
     pub name: String,
-    /// Edge lengths along x, y, z [m].
+    /// Edge lengths along x, y, z \[m\].
     pub size: [f64; 3],
-    /// Centre in the design frame [m].
+    /// Centre in the design frame \[m\].
     pub centre: [f64; 3],
-    /// Material density [kg/m³] (solid box).
+    /// Material density \[kg/m³\] (solid box).
     pub density: Option<f64>,
-    /// Mass [kg], instead of `density`.
+    /// Mass \[kg\], instead of `density`.
     pub mass: Option<f64>,
     /// Override of the drag coefficients for flow along x, y, z.
     pub cd: Option<[f64; 3]>,
@@ -208,13 +208,13 @@ pub struct Cuboid {
 pub struct Ellipsoid {
     /// Label in the contribution tables.
     pub name: String,
-    /// Full axes (diameters) along x, y, z [m].
+    /// Full axes (diameters) along x, y, z \[m\].
     pub size: [f64; 3],
-    /// Centre in the design frame [m].
+    /// Centre in the design frame \[m\].
     pub centre: [f64; 3],
-    /// Material density [kg/m³] (solid).
+    /// Material density \[kg/m³\] (solid).
     pub density: Option<f64>,
-    /// Mass [kg], instead of `density`.
+    /// Mass \[kg\], instead of `density`.
     pub mass: Option<f64>,
     /// Override of the drag coefficients for flow along x, y, z.
     pub cd: Option<[f64; 3]>,
@@ -230,7 +230,7 @@ pub struct Ellipsoid {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(untagged)]
 pub enum Coordinate {
-    /// In the design frame [m].
+    /// In the design frame \[m\].
     Value(f64),
     /// `"G"`: G's coordinate, whatever the components make it.
     AtG(String),
@@ -252,17 +252,17 @@ impl Coordinate {
 pub struct Thruster {
     /// Label.
     pub name: String,
-    /// Position in the design frame [m]; a coordinate may be `"G"`.
+    /// Position in the design frame \[m\]; a coordinate may be `"G"`.
     pub position: [Coordinate; 3],
     /// Thrust direction for positive voltage (body frame).
     pub direction: [f64; 3],
-    /// Gain for positive voltage [N/V].
+    /// Gain for positive voltage \[N/V\].
     pub k_fwd: f64,
-    /// Gain (magnitude) for negative voltage [N/V].
+    /// Gain (magnitude) for negative voltage \[N/V\].
     pub k_rev: f64,
-    /// Voltage limit [V].
+    /// Voltage limit \[V\].
     pub u_max: f64,
-    /// First-order lag time constant [s].
+    /// First-order lag time constant \[s\].
     pub tau: f64,
 }
 

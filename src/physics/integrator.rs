@@ -62,12 +62,12 @@ pub fn rk4_step<const N: usize>(
 pub enum Method {
     /// Classical RK4 with `ceil(Δt/h_max)` equal substeps (`solver = 1`).
     Rk4 {
-        /// Largest substep [s].
+        /// Largest substep \[s\].
         h_max: f64,
     },
     /// Adaptive Dormand–Prince 5(4) with error control (`solver = 2`).
     Dopri5 {
-        /// Largest step [s].
+        /// Largest step \[s\].
         h_max: f64,
         /// Relative and absolute tolerance of the local error.
         tolerance: f64,

@@ -6,17 +6,17 @@ use nalgebra::{Matrix6x3, Vector3};
 /// One thruster, with its direction already normalized.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Thruster {
-    /// Position relative to CO (body frame) [m].
+    /// Position relative to CO (body frame) \[m\].
     pub position: Vector3<f64>,
     /// Unit thrust direction (body frame).
     pub direction: Vector3<f64>,
-    /// Gain for positive voltage [N/V].
+    /// Gain for positive voltage \[N/V\].
     pub k_fwd: f64,
-    /// Gain (magnitude) for negative voltage [N/V].
+    /// Gain (magnitude) for negative voltage \[N/V\].
     pub k_rev: f64,
-    /// Voltage limit [V].
+    /// Voltage limit \[V\].
     pub u_max: f64,
-    /// First-order lag time constant [s]; 0 means no lag.
+    /// First-order lag time constant \[s\]; 0 means no lag.
     pub tau: f64,
 }
 

@@ -32,9 +32,9 @@ const THRUST: usize = 13;
 /// Inputs held constant over one communication step (zero-order hold).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HeldInputs {
-    /// Steady-state thrust of each thruster for the held voltages [N].
+    /// Steady-state thrust of each thruster for the held voltages \[N\].
     pub steady_thrust: Vector3<f64>,
-    /// Ocean current in NED, `v_c` [m/s].
+    /// Ocean current in NED, `v_c` \[m/s\].
     pub current_ned: Vector3<f64>,
 }
 
@@ -72,7 +72,7 @@ pub enum StepError {
     ToleranceNotMet,
     /// The state became NaN or infinite at the given time within the step.
     NonFinite {
-        /// Time into the step at which it happened [s].
+        /// Time into the step at which it happened \[s\].
         after: f64,
     },
 }
@@ -300,12 +300,12 @@ impl Vehicle {
         &self.mass
     }
 
-    /// Weight `W = m g` [N].
+    /// Weight `W = m g` \[N\].
     pub fn weight(&self) -> f64 {
         self.weight
     }
 
-    /// Buoyancy `B = ρ g ∇` [N].
+    /// Buoyancy `B = ρ g ∇` \[N\].
     pub fn buoyancy(&self) -> f64 {
         self.buoyancy
     }
