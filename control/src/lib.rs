@@ -379,6 +379,18 @@ impl Controller {
         Ok(())
     }
 
+    /// Limits every integral to ±`u_max` (for a `u_max` lowered between
+    /// steps, so the integrals obey it before the next step integrates).
+    pub fn limit_integrals(&mut self, u_max: f64) {
+        for pid in [
+            &mut self.state.depth,
+            &mut self.state.heading,
+            &mut self.state.speed,
+        ] {
+            pid.integral = pid::limit_symmetric(pid.integral, u_max);
+        }
+    }
+
     /// Back to the initial state (integrators 0, guidance not started).
     pub fn reset(&mut self) {
         self.state = ControllerState::default();

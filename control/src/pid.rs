@@ -109,11 +109,11 @@ pub struct Pid {
 
 impl Pid {
     /// The unsaturated output `kp e + ∫ki e dt − kd ẏ` with the integral at
-    /// the start of the step. Not finite only if a product overflows; the
+    /// the start of the step (limited to ±limit). Not finite only if a product overflows; the
     /// caller saturates it with [`limit_symmetric`] (which maps NaN to 0).
     pub fn request(&self, gains: &PidGains, error: f64, measured_rate: f64) -> f64 {
         proportional(gains.kp, error)
-            + self.integral
+            + limit_symmetric(self.integral, gains.limit)
             + derivative_on_measurement(gains.kd, measured_rate)
     }
 
@@ -122,6 +122,9 @@ impl Pid {
     /// (conditional integration); the result is kept within ±limit. A
     /// non-finite increment leaves the integral unchanged.
     pub fn integrate(&mut self, gains: &PidGains, error: f64, dt: f64, saturation: Saturation) {
+        // A limit lowered since the last step (a tunable `u_max`) bounds the
+        // integral at once, frozen or not.
+        self.integral = limit_symmetric(self.integral, gains.limit);
         if !may_integrate(error, saturation) || dt <= 0.0 {
             return;
         }
@@ -230,5 +233,17 @@ mod tests {
             int_with <= 1.0 && int_without > 1.0,
             "{int_with} {int_without}"
         );
+    }
+
+    #[test]
+    fn a_lowered_limit_bounds_the_integral_at_once() {
+        // Integral 0.9 under limit 1; the limit drops to 0.5 (u_max tuned
+        // down): the output's integral part and the state obey it at once,
+        // even while integration is frozen.
+        let mut pid = Pid { integral: 0.9 };
+        let low = PidGains { limit: 0.5, ..G };
+        assert!((pid.request(&low, 0.0, 0.0) - 0.5).abs() < 1e-15);
+        pid.integrate(&low, 1.0, 0.02, Saturation::Upper);
+        assert_eq!(pid.integral, 0.5);
     }
 }

@@ -232,8 +232,9 @@ impl Model for PidFmu {
             if let Some(slot) = setting_mut(&mut trial, i) {
                 *slot = value;
             }
-            if self.controller.is_some() {
+            if let Some(controller) = &mut self.controller {
                 trial.validate()?;
+                controller.limit_integrals(trial.u_max);
             }
             self.settings = trial;
         }
@@ -386,9 +387,6 @@ impl Model for PidFmu {
                 *slot = v;
             }
         }
-        s.settings
-            .validate()
-            .map_err(|e| format!("the serialized state has invalid settings: {e}"))?;
         for slot in s.inputs.iter_mut() {
             *slot = r.real()?;
         }
@@ -424,6 +422,7 @@ impl Model for PidFmu {
             };
             let mut controller = Controller::new(mode)?;
             controller.set_state(ControllerState::from_values(&values)?)?;
+            check_initialized(&s, &controller)?;
             s.controller = Some(controller);
         }
         s.waypoints = r.text()?;
@@ -433,6 +432,50 @@ impl Model for PidFmu {
         }
         Ok(s)
     }
+}
+
+/// What holds for every state an initialized controller can be in (so a
+/// serialized state that breaks it was not written by this FMU): valid
+/// settings and flags, integrals within ±`u_max` (a lowered `u_max` clamps
+/// them at once, see [`PidFmu::set_real`](Model::set_real)), the output
+/// `waypoint_index` equal to the guidance target, headings in (−π, π].
+fn check_initialized(s: &PidFmu, controller: &Controller) -> Result<(), String> {
+    let bad = |what: String| Err(format!("the serialized state is inconsistent: {what}"));
+    if let Err(e) = s.settings.validate() {
+        return bad(format!("invalid settings ({e})"));
+    }
+    if !matches!(s.station_keeping, 0 | 1) {
+        return bad(format!("station_keeping = {}", s.station_keeping));
+    }
+    let state = controller.state();
+    for (name, integral) in [
+        ("depth", state.depth.integral),
+        ("heading", state.heading.integral),
+        ("speed", state.speed.integral),
+    ] {
+        if integral.abs() > s.settings.u_max {
+            return bad(format!(
+                "{name} integral {integral} V beyond u_max = {} V",
+                s.settings.u_max
+            ));
+        }
+    }
+    if s.command.waypoint_index != state.guidance.target {
+        return bad(format!(
+            "waypoint_index {} but guidance target {}",
+            s.command.waypoint_index, state.guidance.target
+        ));
+    }
+    let half_turn = -std::f64::consts::PI..=std::f64::consts::PI;
+    for (name, angle) in [
+        ("psi_d", s.command.psi_d),
+        ("held heading", state.guidance.held_heading),
+    ] {
+        if !half_turn.contains(&angle) {
+            return bad(format!("{name} = {angle} rad outside [-pi, pi]"));
+        }
+    }
+    Ok(())
 }
 
 /// A whole, non-negative count stored as `f64`.

@@ -373,7 +373,7 @@ fn corrupt_or_foreign_fmu_states_are_refused() {
     let good = fmu.serialize(state).expect("serialized");
     let fingerprint = fmu.fingerprint();
     for i in 0..good.len() {
-        for bit in [0, 3, 7] {
+        for bit in 0..8 {
             let mut bad = good.clone();
             bad[i] ^= 1 << bit;
             let mut slot = null_mut();
@@ -385,7 +385,7 @@ fn corrupt_or_foreign_fmu_states_are_refused() {
             assert!(slot.is_null());
         }
     }
-    for n in [0, 1, 23, good.len() / 2, good.len() - 1] {
+    for n in 0..good.len() {
         let mut slot = null_mut();
         assert_eq!(
             fmu.deserialize(&good[..n], &mut slot),
@@ -415,6 +415,109 @@ fn corrupt_or_foreign_fmu_states_are_refused() {
         fingerprint,
         "a refusal changed the instance"
     );
+    assert_eq!(fmu.free_state(&mut state), OK);
+}
+
+/// `bytes` with the `f64` at body offset `at` replaced and the checksum
+/// recomputed: a state that passes the envelope's CRC, so only the
+/// controller's own checks can refuse it.
+fn forged(bytes: &[u8], at: usize, value: f64) -> Vec<u8> {
+    const HEADER: usize = 20;
+    let mut out = bytes.to_vec();
+    let n = out.len();
+    out[HEADER + at..HEADER + at + 8].copy_from_slice(&value.to_le_bytes());
+    let crc = crc32fast::hash(&out[..n - 4]);
+    out[n - 4..].copy_from_slice(&crc.to_le_bytes());
+    out
+}
+
+#[test]
+fn forged_states_with_a_valid_checksum_are_refused_by_the_controllers_own_checks() {
+    // Guidance through two waypoints, after some steps, so every part of
+    // the encoding is populated.
+    let fmu = guided("forged", "0,0,1;5,5,1");
+    let mut t = 0.0;
+    for k in 0..40 {
+        assert_eq!(feed(&fmu, t, 0.02, measurement(k)), OK);
+        t += 0.02;
+    }
+    let mut state = null_mut();
+    assert_eq!(fmu.get_state(&mut state), OK);
+    let good = fmu.serialize(state).expect("serialized");
+    // Body layout (controller/src/fmu.rs, encode): 15 settings, 15 inputs,
+    // 7 outputs, waypoint_index, time, guidance, station_keeping, the
+    // waypoint count n, 3n waypoint coordinates, 13 controller-state values
+    // (depth integral first, held heading last), then the two strings.
+    let f = |i: usize| 8 * i;
+    let n = 2;
+    let state_at = f(15 + 15 + 7 + 5 + 3 * n);
+    // The forging itself is sound: the unchanged value is accepted.
+    let mut slot = null_mut();
+    assert_eq!(fmu.deserialize(&forged(&good, f(9), 12.0), &mut slot), OK);
+    assert_eq!(fmu.free_state(&mut slot), OK);
+    let cases: [(&str, usize, f64, &[&str]); 7] = [
+        ("u_max = -1", f(9), -1.0, &["u_max"]),
+        ("an input NaN", f(15), f64::NAN, &["non-finite"]),
+        ("waypoint_index 99", f(37), 99.0, &["waypoint_index 99"]),
+        ("guidance = 5", f(39), 5.0, &["guidance"]),
+        ("station_keeping = 7", f(40), 7.0, &["guidance settings"]),
+        ("depth integral 1e6 V", state_at, 1e6, &["depth integral"]),
+        (
+            "held heading 10 rad",
+            state_at + f(12),
+            10.0,
+            &["held heading"],
+        ),
+    ];
+    for (what, at, value, parts) in cases {
+        fmu.importer.clear();
+        let mut slot = null_mut();
+        assert_eq!(
+            fmu.deserialize(&forged(&good, at, value), &mut slot),
+            ERROR,
+            "{what}"
+        );
+        assert!(slot.is_null(), "{what}: a state was made");
+        let mut expected = vec!["fmi2DeSerializeFMUstate"];
+        expected.extend_from_slice(parts);
+        assert_error(&fmu, &expected);
+    }
+    assert_eq!(fmu.free_state(&mut state), OK);
+}
+
+#[test]
+fn lowering_u_max_after_initialization_bounds_integrals_and_commands() {
+    let fmu = Fmu::new("u_max");
+    fmu.initialize();
+    // A 0.1 m depth error: 8 V proportional, and the integral grows until
+    // the sum saturates at 12 V (then conditional integration freezes it at
+    // about 4 V).
+    assert_eq!(fmu.set(&[vr("z_ref")], &[0.1]), OK);
+    let mut t = 0.0;
+    for _ in 0..2000 {
+        assert_eq!(feed(&fmu, t, 0.02, [0.0; 12]), OK);
+        t += 0.02;
+    }
+    assert_eq!(value(&fmu, "u3"), 12.0);
+    assert_eq!(fmu.set(&[vr("u_max")], &[3.0]), OK);
+    // A state saved now is restorable: the integral was clamped to the new
+    // limit at once (a 4 V integral under u_max = 3 V would be refused as
+    // inconsistent by fmi2DeSerializeFMUstate).
+    let mut state = null_mut();
+    assert_eq!(fmu.get_state(&mut state), OK);
+    let bytes = fmu.serialize(state).expect("serialized");
+    let mut copy = null_mut();
+    assert_eq!(fmu.deserialize(&bytes, &mut copy), OK);
+    // With the error gone, the integral alone gives at most 3 V.
+    assert_eq!(fmu.set(&[vr("z_ref")], &[0.0]), OK);
+    assert_eq!(feed(&fmu, t, 0.02, [0.0; 12]), OK);
+    let u3 = value(&fmu, "u3");
+    assert!(u3.abs() <= 3.0, "u3 = {u3} beyond the lowered u_max");
+    assert!(
+        u3 > 2.9,
+        "u3 = {u3}: the wound-up integral should still push at 3 V"
+    );
+    assert_eq!(fmu.free_state(&mut copy), OK);
     assert_eq!(fmu.free_state(&mut state), OK);
 }
 
