@@ -163,6 +163,33 @@ fn config(package: &str, sys_includes: &[&str], checking: bool) -> Config {
     config
 }
 
+/// The package name of the crate in `crate_dir` (from its Cargo.toml);
+/// `given`, if any, must be the same.
+pub fn package_name(crate_dir: &Path, given: Option<&str>) -> Result<String> {
+    let manifest = crate_dir.join("Cargo.toml");
+    let text = std::fs::read_to_string(&manifest).map_err(|e| {
+        TaskError::msg(format!(
+            "cannot read {}: {e} (--crate-dir must be the directory of the crate's Cargo.toml)",
+            manifest.display()
+        ))
+    })?;
+    let table: toml::Table = toml::from_str(&text)
+        .map_err(|e| TaskError::msg(format!("{} is not valid TOML: {e}", manifest.display())))?;
+    let name = table
+        .get("package")
+        .and_then(|p| p.get("name"))
+        .and_then(|n| n.as_str())
+        .ok_or_else(|| TaskError::msg(format!("{} has no [package] name", manifest.display())))?
+        .to_owned();
+    match given {
+        Some(g) if g != name => Err(TaskError::msg(format!(
+            "--package {g} is not the crate in {} (its package is {name})",
+            crate_dir.display()
+        ))),
+        _ => Ok(name),
+    }
+}
+
 /// Expands the macros of `package` (in `crate_dir`) with rustc and writes
 /// the expanded source to `expand_dir/<package>.expanded.rs`.
 fn expand(crate_dir: &Path, package: &str, expand_dir: &Path) -> Result<PathBuf> {

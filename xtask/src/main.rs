@@ -64,9 +64,10 @@ enum Task {
         /// The crate whose exports are read [default: ROOT, the repository root].
         #[arg(long, value_name = "DIR")]
         crate_dir: Option<PathBuf>,
-        /// The crate's package name [default: amc_rov_iv].
-        #[arg(long, value_name = "NAME", default_value = "amc_rov_iv")]
-        package: String,
+        /// The crate's package name, checked against its Cargo.toml
+        /// [default: the name in CRATE_DIR/Cargo.toml].
+        #[arg(long, value_name = "NAME")]
+        package: Option<String>,
         /// Where to write the header [default: ROOT/dist/PACKAGE.h].
         #[arg(long, value_name = "PATH")]
         out: Option<PathBuf>,
@@ -127,8 +128,10 @@ fn run(task: Task) -> Result<()> {
             out,
         } => {
             let crate_dir = crate_dir.unwrap_or_else(|| root.clone());
+            let package = header::package_name(&crate_dir, package.as_deref())?;
             let out = out.unwrap_or_else(|| root.join(format!("dist/{package}.h")));
-            let text = header::generate(&crate_dir, &package, &root.join("target/expand"))?;
+            let expand_dir = default_target_dir(&root).join("expand");
+            let text = header::generate(&crate_dir, &package, &expand_dir)?;
             write_file(&out, text.as_bytes())?;
             println!(
                 "wrote {} ({} bytes, {} functions) from {}",
@@ -262,16 +265,56 @@ fn package_fmu(
     Ok(())
 }
 
+/// The `source` attribute of every `<ssd:Component>` of a system structure.
+fn component_sources(ssd: &Path, bytes: &[u8]) -> Result<Vec<String>> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_reader(bytes);
+    let mut sources = Vec::new();
+    let mut buf = Vec::new();
+    loop {
+        let event = reader.read_event_into(&mut buf).map_err(|e| {
+            TaskError::msg(format!(
+                "{} is not well-formed XML (near byte {}): {e}",
+                ssd.display(),
+                reader.buffer_position()
+            ))
+        })?;
+        match event {
+            Event::Start(e) | Event::Empty(e) if e.local_name().as_ref() == b"Component" => {
+                let source = e
+                    .try_get_attribute("source")
+                    .ok()
+                    .flatten()
+                    .and_then(|a| a.unescape_value().ok().map(|v| v.into_owned()))
+                    .ok_or_else(|| {
+                        TaskError::msg(format!(
+                            "{}: a Component has no source attribute",
+                            ssd.display()
+                        ))
+                    })?;
+                sources.push(source);
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+        buf.clear();
+    }
+    Ok(sources)
+}
+
 /// The `ssp` task: `SystemStructure.ssd` at the root, each FMU under
 /// `resources/` by its file name (where the `.ssd`'s `source` attributes
-/// point). Refuses an FMU that the `.ssd` does not name, so the package
-/// and its system structure cannot disagree.
+/// point). The FMUs given must be exactly the components' sources, so the
+/// package and its system structure cannot disagree.
 fn package_ssp(ssd: &Path, fmus: &[PathBuf], out: &Path) -> Result<()> {
     let ssd_bytes = std::fs::read(ssd)
         .context(|| format!("cannot read the system structure {}", ssd.display()))?;
+    let mut wanted = component_sources(ssd, &ssd_bytes)?;
+    wanted.sort();
+    wanted.dedup();
     let mut entries = vec![package::Entry {
         path: "SystemStructure.ssd".to_owned(),
-        data: ssd_bytes.clone(),
+        data: ssd_bytes,
         executable: false,
     }];
     for fmu in fmus {
@@ -280,11 +323,12 @@ fn package_ssp(ssd: &Path, fmus: &[PathBuf], out: &Path) -> Result<()> {
             .map(|n| n.to_string_lossy().into_owned())
             .ok_or_else(|| TaskError::msg(format!("{} has no file name", fmu.display())))?;
         let source = format!("resources/{name}");
-        if !contains(&ssd_bytes, format!("source=\"{source}\"").as_bytes()) {
+        if !wanted.contains(&source) {
             return Err(TaskError::msg(format!(
-                "{} names no component with source=\"{source}\": add it to the system \
-                 structure or drop --fmu {}",
+                "{} names no component with source=\"{source}\" (its sources: {}): add it to \
+                 the system structure or drop --fmu {}",
                 ssd.display(),
+                wanted.join(", "),
                 fmu.display()
             )));
         }
@@ -295,6 +339,18 @@ fn package_ssp(ssd: &Path, fmus: &[PathBuf], out: &Path) -> Result<()> {
             data,
             executable: false,
         });
+    }
+    let missing: Vec<&str> = wanted
+        .iter()
+        .filter(|w| !entries.iter().any(|e| &e.path == *w))
+        .map(String::as_str)
+        .collect();
+    if !missing.is_empty() {
+        return Err(TaskError::msg(format!(
+            "{} has components whose FMU was not given: {} (pass each with --fmu)",
+            ssd.display(),
+            missing.join(", ")
+        )));
     }
     let zip = package::build_zip(&entries)?;
     write_file(out, &zip)?;
@@ -389,6 +445,28 @@ pub fn write_file(path: &Path, data: &[u8]) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn component_sources_are_read_as_xml_not_as_text() {
+        let ssd = br#"<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription">
+  <ssd:System name="s"><ssd:Elements>
+    <!-- <ssd:Component name="old" source="resources/old.fmu"/> -->
+    <ssd:Component name='a' source = 'resources/a.fmu' type="application/x-fmu-sharedlibrary"/>
+    <ssd:Component name="b" source="resources/b&amp;c.fmu"><ssd:Connectors/></ssd:Component>
+  </ssd:Elements></ssd:System></ssd:SystemStructureDescription>"#;
+        let sources = component_sources(Path::new("t.ssd"), ssd).map_err(|e| e.to_string());
+        assert_eq!(
+            sources,
+            Ok(vec![
+                "resources/a.fmu".to_owned(),
+                "resources/b&c.fmu".to_owned()
+            ])
+        );
+        let broken = component_sources(Path::new("t.ssd"), b"<a><b></a>");
+        assert!(broken.is_err());
+        let nameless = component_sources(Path::new("t.ssd"), b"<Component name='x'/>");
+        assert!(nameless.is_err());
+    }
 
     #[test]
     fn cli_is_well_formed() {
