@@ -178,7 +178,9 @@ def main(argv=None) -> int:
                   "metrics": {b: _json_safe(m) for b, m in metrics.items()},
                   "definitions": {"energy_J": ENERGY_DOC, "effort_V2s": EFFORT_DOC,
                                   "settling": "2 % of the step, or the absolute band in the name",
-                                  "cross_track": "horizontal distance to the nearest planned segment"}}
+                                  "cross_track": "horizontal distance to the nearest planned segment",
+                                  "cross_track_controller": "the controller's cross_track_error output "
+                                                            "(against the segment being flown)"}}
         if len(tables) == 2:
             diff = closed_loop.max_difference(tables["fmpy"], tables["libcosim"])
             record["max_abs_difference_fmpy_libcosim"] = diff
@@ -196,6 +198,10 @@ def main(argv=None) -> int:
         print("max |fmpy - libcosim| over all columns and samples:")
         for name, d in differences.items():
             print(f"  {name:<10s} {d:.3g}" + ("  (bit-identical)" if d == 0 else ""))
+        if any(d != 0 for d in differences.values()):
+            print("error: fmpy and libcosim disagree (same FMUs, same step): see the metrics.json "
+                  "files; check the master ordering in python/amc_rov/closed_loop.py", file=sys.stderr)
+            return 1
     return 0
 
 

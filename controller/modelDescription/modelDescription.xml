@@ -184,7 +184,7 @@
     <ScalarVariable name="acceptance_radius" valueReference="214" description="Radius of the circle of acceptance around each waypoint" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="station_gain" valueReference="215" description="Station keeping: surge speed reference per metre of distance to the point" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="station_gain" valueReference="215" description="Station keeping: surge speed reference per metre of position error along the body x axis" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="guidance" valueReference="301" description="Reference source: 0 = the z_ref, psi_ref, u_ref inputs; 1 = LOS guidance through the waypoints" causality="parameter" variability="fixed" initial="exact">

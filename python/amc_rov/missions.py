@@ -16,7 +16,10 @@ Metric definitions (all computed on the table sampled at the communication step 
 * steady-state error: target minus the mean of the signal over the last ``window`` seconds
   (signed; heading errors are wrapped to (-pi, pi]).
 * cross-track error: the horizontal distance from the position to the nearest segment of the
-  planned path (polyline through the waypoints); RMS and max over the mission.
+  planned path (polyline through the waypoints); RMS and max over the mission. Near a corner
+  this is smaller than the error against the segment being flown, so the controller's own
+  ``cross_track_error`` output (signed, against the current segment, which starts at the
+  vehicle's position for the first one) is reported too: ``cross_track_controller_*``.
 * waypoints reached: a waypoint counts as reached when the horizontal distance to it drops
   below the acceptance radius at some sample.
 * mission time: the first time the controller's ``waypoint_index`` equals the number of
@@ -24,8 +27,10 @@ Metric definitions (all computed on the table sampled at the communication step 
 * station-keeping error: horizontal distance to the station point, RMS and max, from
   ``settle`` seconds after the station was reached to the end.
 * energy [J] = integral of sum_i |T_i * v_i| dt, with T1..T3 the plant's delivered thrusts and
-  v_i the vehicle's velocity along thruster i's axis (u for T1 and T2, w for T3), by the
-  trapezoidal rule: the mechanical power the thrusters put into the vehicle's motion.
+  v_i = d_i . (v_o + omega x r_i) the velocity of thruster i's mount point along its axis d_i
+  (with the default geometry: u + 0.095 r for the port thruster, u - 0.095 r for the starboard
+  one, w for the vertical one), by the trapezoidal rule: the mechanical power the thrusters put
+  into the vehicle's motion (the plant has no electrical model for sum |u_i I_i|).
 * actuator effort [V^2 s] = integral of sum_i u_i^2 dt with u1..u3 the controller's voltage
   commands, which are held over each step (rectangle rule on the zero-order hold).
 """
@@ -41,7 +46,16 @@ import pandas as pd
 
 ACCEPTANCE_RADIUS = 0.5  # [m] radius used by the metrics (the controller's own radius is its parameter)
 
-ENERGY_DOC = "energy = ∫ Σ|T_i·v_i| dt (T1,T2 with u; T3 with w), trapezoidal [J]"
+ENERGY_DOC = ("energy = ∫ Σ|T_i·v_i| dt, v_i the thruster mount's velocity along its axis "
+              "(u ± 0.095 r for T1, T2; w for T3), trapezoidal [J]")
+
+THRUSTERS = (
+    # (position r_i [m], direction d_i) in the body frame: the plant FMU's default
+    # t{i}_x, t{i}_y, t{i}_z, t{i}_dx, t{i}_dy, t{i}_dz (a test checks them against it)
+    ((-0.20659356074107096, -0.095, 0.0), (1.0, 0.0, 0.0)),
+    ((-0.20659356074107096, 0.095, 0.0), (1.0, 0.0, 0.0)),
+    ((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+)
 EFFORT_DOC = "effort = ∫ Σ u_i² dt over the held voltage commands [V²·s]"
 
 
@@ -158,11 +172,24 @@ def effort(t: np.ndarray, commands: Sequence[np.ndarray]) -> float:
     return float(np.sum(sq[:-1] * np.diff(t)))
 
 
+def thruster_axis_velocities(table: pd.DataFrame) -> list[np.ndarray]:
+    """v_i = d_i . (v_o + omega x r_i) for each thruster of :data:`THRUSTERS`."""
+    v = [table[c].to_numpy() for c in ("u", "v", "w")]
+    w = [table[c].to_numpy() for c in ("p", "q", "r")]
+    out = []
+    for (rx, ry, rz), (dx, dy, dz) in THRUSTERS:
+        vx = v[0] + w[1] * rz - w[2] * ry
+        vy = v[1] + w[2] * rx - w[0] * rz
+        vz = v[2] + w[0] * ry - w[1] * rx
+        out.append(dx * vx + dy * vy + dz * vz)
+    return out
+
+
 def energy_and_effort(table: pd.DataFrame) -> dict[str, float]:
     t = table["time"].to_numpy()
     return {
         "energy_J": energy(t, [table[c].to_numpy() for c in ("T1", "T2", "T3")],
-                           [table["u"].to_numpy(), table["u"].to_numpy(), table["w"].to_numpy()]),
+                           thruster_axis_velocities(table)),
         "effort_V2s": effort(t, [table[c].to_numpy() for c in ("u1", "u2", "u3")]),
     }
 
@@ -259,6 +286,8 @@ def _path_metrics(m: Mission, table: pd.DataFrame) -> dict[str, float]:
         "mission_time_s": t_mission,
         "cross_track_rms_m": rms(xte),
         "cross_track_max_m": float(np.max(xte)),
+        "cross_track_controller_rms_m": rms(table["cross_track_error"].to_numpy()[until]),
+        "cross_track_controller_max_m": float(np.max(np.abs(table["cross_track_error"].to_numpy()[until]))),
         "depth_rms_error_m": rms(z[settled_depth & until] - depth_ref),
     }
 

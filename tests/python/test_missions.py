@@ -116,9 +116,23 @@ def test_energy_and_effort_definitions():
     # held commands: 3 V for 10 s -> 90 V^2 s; sin^2 over whole periods -> half of the square
     assert ms.effort(t, [3 * ones, 0 * t, 0 * t]) == pytest.approx(90.0, rel=1e-12)
     assert ms.effort(t, [12 * np.sin(2 * np.pi * t), 0 * t, 0 * t]) == pytest.approx(720.0, rel=1e-9)
+    zero = 0 * t
     table = pd.DataFrame({"time": t, "T1": 2 * ones, "T2": 2 * ones, "T3": -ones, "u": 0.5 * ones,
-                          "w": 0.2 * ones, "u1": 3 * ones, "u2": 0 * t, "u3": 0 * t})
+                          "v": zero, "w": 0.2 * ones, "p": zero, "q": zero, "r": zero,
+                          "u1": 3 * ones, "u2": zero, "u3": zero})
     assert ms.energy_and_effort(table) == pytest.approx({"energy_J": 22.0, "effort_V2s": 90.0})
+    # Turning on the spot (u = 0, r = 1 rad/s) with T1 = -T2 = 1 N: each side thruster's mount
+    # moves along its axis at 0.095 m/s (port forward, starboard backward), 0.19 W in all.
+    spin = table.assign(T1=ones, T2=-ones, T3=zero, u=zero, w=zero, r=ones)
+    assert ms.energy_and_effort(spin)["energy_J"] == pytest.approx(1.9, rel=1e-12)
+
+
+def test_thruster_geometry_is_the_plant_fmus(model_description):
+    """The energy metric's thruster positions and directions are the plant FMU's defaults."""
+    starts = {v.name: v.start for v in model_description.modelVariables}
+    for i, ((x, y, z), (dx, dy, dz)) in enumerate(ms.THRUSTERS, start=1):
+        got = [float(starts[f"t{i}_{k}"]) for k in ("x", "y", "z", "dx", "dy", "dz")]
+        assert got == [x, y, z, dx, dy, dz], f"thruster {i}"
 
 
 def test_waypoint_string_and_paths():
@@ -359,6 +373,10 @@ def test_survey(metrics):
     assert m["mission_time_s"] < 200.0  # 46 m of path at 0.25 m/s cruise; measured 155 s, +30 %
     assert m["cross_track_rms_m"] < 0.15  # 0.2 m/s cross current (80 % of cruise), ILOS; measured 0.10 m
     assert m["cross_track_max_m"] < 0.5  # corners included: the acceptance radius; measured 0.39 m
+    # the controller's own error against the segment being flown: a leg starts up to the 0.5 m
+    # acceptance radius off its line; measured rms 0.126 m, max 0.499 m
+    assert m["cross_track_controller_rms_m"] < 0.2
+    assert m["cross_track_controller_max_m"] < 0.55
     assert m["depth_rms_error_m"] < 0.01  # at 1.5 m; measured 0.3 mm
 
 
@@ -366,14 +384,14 @@ def test_station_keeping(metrics):
     m = metrics["station"]
     assert m["time_to_station_s"] < 10.0  # inside 0.5 m of the point; measured 6.1 s, +60 %
     # Diagonal 0.1 m/s current, no sway thruster: the weathervaning line turns the vehicle
-    # upstream (before it, a bearing-only law circled the point at 0.069 m rms).
+    # upstream (before it, a bearing-only law circled the point: 0.069 m rms in this window).
     assert m["station_error_rms_m"] < 0.025  # from 30 s on, still converging; measured 0.0135 m
     assert m["station_error_max_m"] < 0.06  # the 30-50 s swing; measured 0.041 m
     assert m["final_distance_m"] < 0.01  # at 120 s; measured 3.0 mm
     assert m["station_depth_error_max_m"] < 0.02  # measured 2.3 mm
 
 
-@pytest.mark.parametrize("name", ["dive", "survey"])
+@pytest.mark.parametrize("name", ["dive", "heading", "survey", "station"])
 def test_fmpy_and_libcosim_agree(ssp, flown, name):
     """Same FMUs, same doubles, same call order: the two importers agree bit for bit."""
     cosim = ms.run(ms.MISSIONS[name], ssp, backend="libcosim")
