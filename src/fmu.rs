@@ -117,6 +117,10 @@ impl Model for Plant {
         }
     }
 
+    fn encoded_len(_: &Snapshot) -> usize {
+        4 + 8 * SNAPSHOT_VALUES
+    }
+
     fn decode(bytes: &[u8]) -> Result<Snapshot, String> {
         if bytes.len() != 4 + 8 * SNAPSHOT_VALUES {
             return Err(format!(
@@ -191,6 +195,7 @@ mod tests {
         let mut bytes = Vec::new();
         <Plant as Model>::encode(&s, &mut bytes);
         assert_eq!(bytes.len(), 4 + 8 * SNAPSHOT_VALUES);
+        assert_eq!(<Plant as Model>::encoded_len(&s), bytes.len());
         assert_eq!(<Plant as Model>::decode(&bytes).unwrap(), s);
     }
 

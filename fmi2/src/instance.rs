@@ -545,7 +545,7 @@ impl<M: Model> Instance<M> {
     /// `fmi2SerializedFMUstateSize`.
     pub fn serialized_size(&self, key: usize) -> Result<usize, fmi2Status> {
         self.saved_state(Call::SerializedFMUstateSize, key)
-            .map(|s| serialize::to_bytes::<M>(s).len())
+            .map(serialize::size::<M>)
     }
 
     /// `fmi2SerializeFMUstate`.

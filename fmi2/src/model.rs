@@ -135,6 +135,13 @@ pub trait Model: Clone + Debug + Send + 'static {
     fn restore(&mut self, snapshot: &Self::Snapshot, initialized: bool) -> Result<(), String>;
     /// Appends the snapshot's bytes (a portable encoding: no pointers).
     fn encode(snapshot: &Self::Snapshot, out: &mut Vec<u8>);
+    /// The number of bytes [`Model::encode`] appends (asked by
+    /// `fmi2SerializedFMUstateSize`); by default it encodes and counts.
+    fn encoded_len(snapshot: &Self::Snapshot) -> usize {
+        let mut bytes = Vec::new();
+        Self::encode(snapshot, &mut bytes);
+        bytes.len()
+    }
     /// Reads bytes written by [`Model::encode`], refusing anything malformed
     /// or invalid (e.g. non-finite values).
     fn decode(bytes: &[u8]) -> Result<Self::Snapshot, String>;

@@ -45,6 +45,11 @@ pub fn to_bytes<M: Model>(state: &SavedState<M::Snapshot>) -> Vec<u8> {
     bytes
 }
 
+/// The size in bytes of `state` serialized.
+pub fn size<M: Model>(state: &SavedState<M::Snapshot>) -> usize {
+    HEADER + M::encoded_len(&state.snapshot) + 4
+}
+
 /// Writes `state` into `out`, which must be exactly as long as the state's
 /// serialized size (`fmi2SerializedFMUstateSize`) or longer.
 pub fn serialize<M: Model>(state: &SavedState<M::Snapshot>, out: &mut [u8]) -> Result<(), String> {
@@ -178,6 +183,7 @@ mod tests {
     fn round_trip_is_exact() {
         let bytes = to_bytes::<Doubler>(&sample());
         assert_eq!(bytes.len(), HEADER + 8 + 4);
+        assert_eq!(size::<Doubler>(&sample()), bytes.len());
         assert_eq!(deserialize::<Doubler>(&bytes).unwrap(), sample());
         let mut short = vec![0u8; bytes.len() - 1];
         assert!(serialize::<Doubler>(&sample(), &mut short).is_err());
