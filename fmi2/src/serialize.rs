@@ -34,7 +34,7 @@ fn guid_tag<M: Model>() -> u32 {
 
 /// The complete serialized bytes of `state`.
 pub fn to_bytes<M: Model>(state: &SavedState<M::Snapshot>) -> Vec<u8> {
-    let mut bytes = Vec::with_capacity(256);
+    let mut bytes = Vec::with_capacity(size::<M>(state));
     bytes.extend_from_slice(&M::STATE_MAGIC);
     for word in [VERSION, guid_tag::<M>(), state.machine.code()] {
         bytes.extend_from_slice(&word.to_le_bytes());
