@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 mod common;
+mod parallel;
 use common::*;
 
 /// Runs instance `k` of a batch for 2 s and returns its outputs' bits.
@@ -35,31 +36,7 @@ fn run(k: usize) -> Vec<u64> {
 fn eight_threads_of_a_hundred_instances_match_the_serial_runs_bit_for_bit() {
     const THREADS: usize = 8;
     const PER_THREAD: usize = 100;
-    let serial: Vec<Vec<u64>> = (0..THREADS * PER_THREAD).map(run).collect();
-    let parallel: Vec<Vec<u64>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..THREADS)
-            .map(|t| {
-                scope.spawn(move || {
-                    (0..PER_THREAD)
-                        .map(|i| run(t * PER_THREAD + i))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap())
-            .collect()
-    });
-    assert_eq!(serial.len(), parallel.len());
-    for (k, (a, b)) in serial.iter().zip(&parallel).enumerate() {
-        assert_eq!(
-            a, b,
-            "instance {k} differs between serial and threaded runs"
-        );
-    }
-    // The runs really differ from one another (the test is not trivially true).
-    assert_ne!(serial[0], serial[THREADS * PER_THREAD - 1]);
+    parallel::assert_threads_match_serial(THREADS, PER_THREAD, run);
     // Read by tools/reliability.py (run with --nocapture).
     println!(
         "concurrency: {THREADS} threads x {PER_THREAD} instances x 200 steps bit-identical to the serial runs"

@@ -8,41 +8,15 @@
 use amc_rov_pid::fmi::types::*;
 use amc_rov_pid::fmi::*;
 use amc_rov_pid::fmu::GUID;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 
-struct Counting;
+#[path = "../../tests/counting_alloc/mod.rs"]
+mod counting_alloc;
+#[path = "../../tests/parallel/mod.rs"]
+mod parallel;
 
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|a| a.set(a.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|a| a.set(a.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|a| a.get())
-}
+use counting_alloc::allocations;
 
 const OK: fmi2Status = fmi2Status::fmi2OK;
 /// x … r (value references 1–12).
@@ -175,31 +149,5 @@ fn run(k: usize) -> Vec<u64> {
 
 #[test]
 fn eight_threads_of_fifty_instances_match_the_serial_runs_bit_for_bit() {
-    const THREADS: usize = 8;
-    const PER_THREAD: usize = 50;
-    let serial: Vec<Vec<u64>> = (0..THREADS * PER_THREAD).map(run).collect();
-    let parallel: Vec<Vec<u64>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..THREADS)
-            .map(|t| {
-                scope.spawn(move || {
-                    (0..PER_THREAD)
-                        .map(|i| run(t * PER_THREAD + i))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap())
-            .collect()
-    });
-    assert_eq!(serial.len(), parallel.len());
-    // The runs differ from each other (the seeds matter), so equality is not trivial.
-    assert_ne!(serial[0], serial[1]);
-    for (k, (a, b)) in serial.iter().zip(&parallel).enumerate() {
-        assert_eq!(
-            a, b,
-            "instance {k} differs between serial and threaded runs"
-        );
-    }
+    parallel::assert_threads_match_serial(8, 50, run);
 }
