@@ -227,23 +227,24 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Looks up and checks every value reference of a setter; the variables
-    /// in order, or the logged refusal of the first bad one.
-    fn settable(
+    /// Checks every value reference of a setter before anything is set:
+    /// known, settable now, and whatever `value_ok(i, variable)` adds for the
+    /// `i`-th value (`Err` names the problem). The logged refusal of the
+    /// first bad one, or `Ok`.
+    fn check_settable_all(
         &self,
         call: Call,
         kind: VarType,
         vrs: &[u32],
-    ) -> Result<Vec<Variable>, fmi2Status> {
-        let mut vars = Vec::with_capacity(vrs.len());
-        for &vr in vrs {
+        mut value_ok: impl FnMut(usize, Variable) -> Result<(), String>,
+    ) -> Result<(), fmi2Status> {
+        for (i, &vr) in vrs.iter().enumerate() {
             let var = self.lookup(call, kind, vr)?;
-            if let Err(why) = self.check_settable(var) {
+            if let Err(why) = self.check_settable(var).and_then(|()| value_ok(i, var)) {
                 return Err(self.refuse(call, &why));
             }
-            vars.push(var);
         }
-        Ok(vars)
+        Ok(())
     }
 
     /// A typed getter: all value references are checked before anything is
@@ -277,24 +278,20 @@ impl<M: Model> Instance<M> {
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
         let call = Call::SetReal;
         let mut any_parameter = false;
-        for (&vr, &value) in vrs.iter().zip(values) {
-            let var = match self.lookup(call, VarType::Real, vr) {
-                Ok(var) => var,
-                Err(status) => return status,
-            };
-            if let Err(why) = self.check_settable(var) {
-                return self.refuse(call, &why);
-            }
-            if !value.is_finite() {
-                return self.refuse(
-                    call,
-                    &format!(
-                        "{} = {value} is not a finite number; the previous value is kept",
-                        var.name
-                    ),
-                );
-            }
+        let checked = self.check_settable_all(call, VarType::Real, vrs, |i, var| {
+            let value = values.get(i).copied().unwrap_or(f64::NAN);
             any_parameter |= var.access == Access::TunableParameter;
+            if value.is_finite() {
+                Ok(())
+            } else {
+                Err(format!(
+                    "{} = {value} is not a finite number; the previous value is kept",
+                    var.name
+                ))
+            }
+        });
+        if let Err(status) = checked {
+            return status;
         }
         let mut warnings = Vec::new();
         if any_parameter && self.state.is_initialized() {
@@ -333,7 +330,9 @@ impl<M: Model> Instance<M> {
     /// `fmi2SetInteger`: fixed Integer parameters only before
     /// initialization; values are checked at `fmi2ExitInitializationMode`.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> fmi2Status {
-        if let Err(status) = self.settable(Call::SetInteger, VarType::Integer, vrs) {
+        if let Err(status) =
+            self.check_settable_all(Call::SetInteger, VarType::Integer, vrs, |_, _| Ok(()))
+        {
             return status;
         }
         for (&vr, &value) in vrs.iter().zip(values) {
@@ -358,13 +357,15 @@ impl<M: Model> Instance<M> {
     /// NULL values are refused; the values are checked (and files read) at
     /// `fmi2ExitInitializationMode`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[Option<String>]) -> fmi2Status {
-        let call = Call::SetString;
-        let vars = match self.settable(call, VarType::String, vrs) {
-            Ok(vars) => vars,
-            Err(status) => return status,
-        };
-        if let Some((var, _)) = vars.iter().zip(values).find(|(_, v)| v.is_none()) {
-            return self.refuse(call, &format!("the value for {} is NULL", var.name));
+        let checked =
+            self.check_settable_all(Call::SetString, VarType::String, vrs, |i, var| match values
+                .get(i)
+            {
+                Some(Some(_)) => Ok(()),
+                _ => Err(format!("the value for {} is NULL", var.name)),
+            });
+        if let Err(status) = checked {
+            return status;
         }
         for (&vr, value) in vrs.iter().zip(values) {
             if let Some(v) = value {
