@@ -1,5 +1,5 @@
 //! The plant as an FMU: [`Plant`] implements the shared layer's
-//! [`fmi2_export::Model`], mapping value references to the generated
+//! [`fmi_export::Model`], mapping value references to the generated
 //! variable table and the plant's errors to the messages the importer sees.
 //! The C exports themselves are generated in [`crate::fmi`].
 
@@ -7,7 +7,7 @@ use crate::physics::integrator::{SubstepError, MAX_SUBSTEPS};
 use crate::physics::vehicle::StepError;
 use crate::plant::{Plant, Snapshot, DEFAULT_TOLERANCE, SNAPSHOT_VALUES};
 use crate::variables::{IntParam, RealVar, StrParam, GUID, MODEL_IDENTIFIER};
-use fmi2_export::{Access, Model, StepFailure, VarType, Variable};
+use fmi_export::{Access, Model, StepFailure, VarType, Variable};
 use std::path::Path;
 
 impl Model for Plant {
@@ -186,7 +186,7 @@ mod tests {
 
     #[test]
     fn the_model_description_declares_the_layers_log_categories() {
-        assert_eq!(LOG_CATEGORIES, fmi2_export::LOG_CATEGORIES);
+        assert_eq!(LOG_CATEGORIES, fmi_export::LOG_CATEGORIES);
     }
 
     #[test]

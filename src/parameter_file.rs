@@ -33,7 +33,7 @@ struct Entry {
 /// Resolves a `parameter_file` value: absolute, or relative to the FMU's
 /// resources directory.
 pub fn resolve(name: &str, resources: Option<&Path>) -> Result<PathBuf, String> {
-    fmi2_export::resource_file("parameter_file", name, resources)
+    fmi_export::resource_file("parameter_file", name, resources)
 }
 
 /// Parses a parameter file's text into (parameter, value) pairs.

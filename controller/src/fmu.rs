@@ -1,5 +1,5 @@
 //! The controller as an FMU: [`PidFmu`] implements the shared layer's
-//! [`fmi2_export::Model`] over the control laws of [`amc_rov_control`].
+//! [`fmi_export::Model`] over the control laws of [`amc_rov_control`].
 //!
 //! Timing (sampled data): `fmi2DoStep(t, h)` reads the inputs — the
 //! measurement at `t` — computes the command with the integrators advanced
@@ -13,7 +13,7 @@ use amc_rov_control::waypoints::parse_waypoints;
 use amc_rov_control::{
     Command, Controller, ControllerState, Measurement, Mode, References, Settings, STATE_VALUES,
 };
-use fmi2_export::{resource_file, Access, Model, StepFailure, VarType, Variable};
+use fmi_export::{resource_file, Access, Model, StepFailure, VarType, Variable};
 use std::path::Path;
 
 /// The model description's GUID.

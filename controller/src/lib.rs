@@ -9,10 +9,10 @@
 //!   heading and surge-speed PID loops, a thruster mixer with heading
 //!   priority, waypoint parsing and (integral) LOS guidance with waypoint
 //!   switching and station keeping;
-//! - [`fmu`]: the controller as an [`fmi2_export::Model`] (variables, fixed
+//! - [`fmu`]: the controller as an [`fmi_export::Model`] (variables, fixed
 //!   and tunable parameters, FMU-state encoding);
 //! - [`fmi`]: the C exports, generated from the workspace's shared FMI 2.0
-//!   layer (crate `fmi2/`), exactly as for the plant.
+//!   layer (crate `fmi/`), exactly as for the plant.
 //!
 //! The model description is `controller/modelDescription/modelDescription.xml`.
 //!
@@ -24,5 +24,5 @@ pub mod fmu;
 
 /// The FMI 2.0 Co-Simulation C API of the controller (generated; see [`fmu`]).
 pub mod fmi {
-    fmi2_export::export_fmi2!(crate::fmu::PidFmu);
+    fmi_export::export_fmi2!(crate::fmu::PidFmu);
 }

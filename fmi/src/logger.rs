@@ -5,7 +5,7 @@
 //! and warnings always reach the logger (when one was given); debug messages
 //! (`logCalls`) only with logging on and the category enabled.
 
-use super::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
+use crate::fmi2::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
 use std::ffi::{CStr, CString};
 
 /// A log category of `<LogCategories>`.

@@ -8,12 +8,12 @@
 //! against NULL, and (5) hands over to the safe `Instance` methods.
 #![allow(non_snake_case)]
 
-use super::instance::Instance;
-use super::logger::Logger;
-use super::machine::Call;
-use super::model::Model;
-use super::types::*;
-use super::uri::resource_directory;
+use crate::fmi2::instance::Instance;
+use crate::fmi2::machine::Call;
+use crate::fmi2::types::*;
+use crate::logger::Logger;
+use crate::model::Model;
+use crate::uri::resource_directory;
 use std::ffi::CStr;
 use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};

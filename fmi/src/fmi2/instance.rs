@@ -1,6 +1,6 @@
 //! One FMU instance: the FMI 2.0 semantics of every call, in safe Rust.
 //!
-//! The C exports ([`crate::ffi`]) turn pointers into slices and references and
+//! The C exports ([`crate::fmi2::ffi`]) turn pointers into slices and references and
 //! call these methods; everything here is checked Rust.
 //!
 //! Policy on errors (see the README's "Errors" section):
@@ -12,11 +12,11 @@
 //!   state, from which `fmi2SetFMUstate` (to a state saved earlier) or
 //!   `fmi2Reset` recover.
 
-use super::logger::{Category, Logger};
-use super::machine::{Call, MachineState};
-use super::model::{Access, Model, StepFailure, VarType, Variable};
-use super::serialize::{self, SavedState};
-use super::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
+use crate::fmi2::machine::{Call, MachineState};
+use crate::fmi2::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
+use crate::logger::{Category, Logger};
+use crate::model::{Access, Model, StepFailure, VarType, Variable};
+use crate::serialize::{self, SavedState};
 use std::collections::HashMap;
 use std::ffi::CString;
 use std::path::PathBuf;

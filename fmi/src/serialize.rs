@@ -13,8 +13,8 @@
 //! | n | the model's encoding of its snapshot |
 //! | 4 | CRC-32 of everything before |
 
-use super::machine::MachineState;
-use super::model::Model;
+use crate::fmi2::machine::MachineState;
+use crate::model::Model;
 
 const VERSION: u32 = 1;
 const HEADER: usize = 8 + 3 * 4;

@@ -1,6 +1,6 @@
-//! # The FMI 2.0 Co-Simulation export layer
+//! # The FMI export layer
 //!
-//! Everything an FMI 2.0 Co-Simulation FMU needs at its C boundary, written
+//! Everything an FMU of this workspace needs at its C boundary, written
 //! once and shared by the models of this workspace (the AMC ROV-IV plant and
 //! its PID/LOS controller):
 //!
@@ -9,8 +9,8 @@
 //!   safe Rust, with no C types;
 //! - [`export_fmi2!`]: expands, in the model's `cdylib`, to every
 //!   `#[no_mangle] extern "C" fn fmi2…` of the common and Co-Simulation API,
-//!   each a one-line forward to the generic functions of [`ffi`];
-//! - [`ffi`]: the generic C-facing functions (the only `unsafe` code: NULL
+//!   each a one-line forward to the generic functions of [`fmi2::ffi`];
+//! - [`fmi2::ffi`]: the generic C-facing functions (the only `unsafe` code: NULL
 //!   checks, pointer-to-slice conversion, `catch_unwind` so no panic crosses
 //!   into the importer);
 //! - `Instance` (private): the FMI semantics of every call — the
@@ -23,14 +23,10 @@
 //! it was; a failed computation puts the instance in the `Error` state, from
 //! which `fmi2SetFMUstate` or `fmi2Reset` recover.
 
-mod export;
-pub mod ffi;
-mod instance;
+pub mod fmi2;
 mod logger;
-mod machine;
 mod model;
 mod serialize;
-pub mod types;
 mod uri;
 
 pub use logger::LOG_CATEGORIES;
