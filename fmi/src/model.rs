@@ -145,4 +145,58 @@ pub trait Model: Clone + Debug + Send + 'static {
     /// Reads bytes written by [`Model::encode`], refusing anything malformed
     /// or invalid (e.g. non-finite values).
     fn decode(bytes: &[u8]) -> Result<Self::Snapshot, String>;
+
+    // ---- Model Exchange (a model without it keeps the defaults) ----
+
+    /// Whether the model offers Model Exchange; the layer refuses to
+    /// instantiate a model without it as Model Exchange.
+    const MODEL_EXCHANGE: bool = false;
+    /// The number of continuous states `nx` (fixed, as in the model description).
+    const CONTINUOUS_STATES: usize = 0;
+
+    /// Sets the independent variable time (Model Exchange).
+    fn set_time(&mut self, _t: f64) {}
+    /// Writes the `CONTINUOUS_STATES` continuous states into `x` (the layer
+    /// checks the length).
+    fn get_continuous_states(&self, _x: &mut [f64]) {}
+    /// Sets the continuous states from `x` (length and finiteness checked by
+    /// the layer); `Err` names a state the model cannot take (nothing changes).
+    fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+    /// Writes the state derivatives into `dx`; `Err` if they are not finite
+    /// (the layer then refuses the call).
+    fn get_derivatives(&self, _dx: &mut [f64]) -> Result<(), String> {
+        Ok(())
+    }
+    /// Writes the nominal magnitude of each continuous state into `out`.
+    fn get_nominals(&self, out: &mut [f64]) {
+        out.fill(1.0);
+    }
+    /// Event-mode update (`fmi2NewDiscreteStates`, `fmi3UpdateDiscreteStates`,
+    /// and once after initialization): returns whether the values of the
+    /// continuous states changed.
+    fn update_discrete_states(&mut self) -> bool {
+        false
+    }
+
+    // ---- directional derivatives ----
+
+    /// Whether [`Model::partial_derivative`] is implemented
+    /// (`providesDirectionalDerivative`).
+    const DIRECTIONAL_DERIVATIVES: bool = false;
+    /// Prepares the partial derivatives at the current point (e.g. computes
+    /// and caches the Jacobian; the model invalidates it when anything it
+    /// depends on changes). `Err` says why they cannot be computed.
+    fn linearize(&mut self) -> Result<(), String> {
+        Err("this model does not provide directional derivatives".to_string())
+    }
+    /// `∂unknown/∂known` at the point of the last [`Model::linearize`].
+    /// `Err` names a value reference that is not an unknown (a state
+    /// derivative or an output) or not a known (a continuous state or an input).
+    fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
+        Err(format!(
+            "no partial derivative of value reference {unknown} with respect to {known}"
+        ))
+    }
 }
