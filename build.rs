@@ -20,6 +20,8 @@ struct ModelDescription {
     guid: String,
     #[serde(rename = "CoSimulation")]
     co_simulation: CoSimulation,
+    #[serde(rename = "ModelExchange")]
+    model_exchange: Option<CoSimulation>,
     #[serde(rename = "UnitDefinitions")]
     unit_definitions: UnitDefinitions,
     #[serde(rename = "LogCategories")]
@@ -116,12 +118,17 @@ struct Real {
     display_unit: Option<String>,
     #[serde(rename = "@start")]
     start: Option<f64>,
+    /// For a state derivative: the 1-based index of its state.
+    #[serde(rename = "@derivative")]
+    derivative: Option<usize>,
 }
 
 #[derive(Deserialize)]
 struct ModelStructure {
     #[serde(rename = "Outputs")]
     outputs: Option<Unknowns>,
+    #[serde(rename = "Derivatives")]
+    derivatives: Option<Unknowns>,
 }
 
 #[derive(Deserialize)]
@@ -239,10 +246,14 @@ fn check_real(
             ));
         }
     }
-    if real.start.is_none() {
-        return Err(format!("variable {} needs a start value", v.name));
+    match (v.initial.as_deref(), real.start.is_some()) {
+        (Some("calculated"), true) => Err(format!(
+            "variable {} is calculated and must not have a start value",
+            v.name
+        )),
+        (Some("calculated"), false) | (_, true) => Ok(()),
+        (_, false) => Err(format!("variable {} needs a start value", v.name)),
     }
-    Ok(())
 }
 
 fn check(md: &ModelDescription) -> Result<(), String> {
@@ -250,11 +261,13 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         return Err(format!("fmiVersion must be 2.0, found {}", md.fmi_version));
     }
     let package = std::env::var("CARGO_PKG_NAME").map_err(|e| e.to_string())?;
-    if md.co_simulation.model_identifier != package {
-        return Err(format!(
-            "modelIdentifier {} must equal the crate name {package}",
-            md.co_simulation.model_identifier
-        ));
+    for interface in std::iter::once(&md.co_simulation).chain(&md.model_exchange) {
+        if interface.model_identifier != package {
+            return Err(format!(
+                "modelIdentifier {} must equal the crate name {package}",
+                interface.model_identifier
+            ));
+        }
     }
     let units: BTreeMap<&str, BTreeSet<&str>> = md
         .unit_definitions
@@ -305,7 +318,7 @@ fn check(md: &ModelDescription) -> Result<(), String> {
             }
         }
         match (v.causality.as_str(), v.variability.as_str()) {
-            ("parameter", "fixed" | "tunable") | ("input" | "output", "continuous") => {}
+            ("parameter", "fixed" | "tunable") | ("input" | "output" | "local", "continuous") => {}
             (c, var) => {
                 return Err(format!(
                     "variable {}: causality {c} with variability {var} is not supported",
@@ -313,10 +326,19 @@ fn check(md: &ModelDescription) -> Result<(), String> {
                 ))
             }
         }
-        if v.causality != "input" && v.initial.as_deref() != Some("exact") {
-            return Err(format!("variable {} must have initial=\"exact\"", v.name));
+        let initial_ok = match v.causality.as_str() {
+            "input" => v.initial.is_none(),
+            "local" => v.initial.as_deref() == Some("calculated"),
+            _ => v.initial.as_deref() == Some("exact"),
+        };
+        if !initial_ok {
+            return Err(format!(
+                "variable {}: initial={:?} does not fit causality {} (inputs have none, locals are calculated, the rest exact)",
+                v.name, v.initial, v.causality
+            ));
         }
     }
+    check_derivatives(md)?;
     for name in required_names() {
         if !names.contains(name.as_str()) {
             return Err(format!("required variable {name} is missing"));
@@ -351,6 +373,60 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         if !md.log_categories.categories.iter().any(|k| k.name == c) {
             return Err(format!("log category {c} is missing"));
         }
+    }
+    Ok(())
+}
+
+/// Each derivative names a continuous Real state that is not itself a
+/// derivative, no state has two, and ModelStructure/Derivatives lists exactly
+/// the derivatives, in order.
+fn check_derivatives(md: &ModelDescription) -> Result<(), String> {
+    let vars = &md.model_variables.variables;
+    let mut states = BTreeSet::new();
+    let mut listed_ders = Vec::new();
+    for (i, v) in vars.iter().enumerate() {
+        let Some(state) = v.real.as_ref().and_then(|r| r.derivative) else {
+            continue;
+        };
+        let target = state
+            .checked_sub(1)
+            .and_then(|k| vars.get(k))
+            .ok_or_else(|| format!("{}: derivative index {state} names no variable", v.name))?;
+        if target
+            .real
+            .as_ref()
+            .map_or(true, |r| r.derivative.is_some())
+            || target.variability != "continuous"
+        {
+            return Err(format!(
+                "{}: the state {} must be a continuous Real that is not a derivative",
+                v.name, target.name
+            ));
+        }
+        if !states.insert(state) {
+            return Err(format!("state {} has two derivatives", target.name));
+        }
+        if v.causality != "local" {
+            return Err(format!("derivative {} must be a local", v.name));
+        }
+        listed_ders.push(i + 1);
+    }
+    let listed: Vec<usize> = md
+        .model_structure
+        .derivatives
+        .as_ref()
+        .map(|o| o.unknowns.iter().map(|u| u.index).collect())
+        .unwrap_or_default();
+    if listed != listed_ders {
+        return Err(format!(
+            "ModelStructure/Derivatives lists {listed:?}, the derivatives are {listed_ders:?}"
+        ));
+    }
+    if md.model_exchange.is_some() == listed_ders.is_empty() {
+        return Err(
+            "a ModelExchange element needs continuous states, and states need a ModelExchange element"
+                .to_string(),
+        );
     }
     Ok(())
 }
@@ -500,6 +576,111 @@ fn generate_group(out: &mut String, g: &Group) -> std::fmt::Result {
     Ok(())
 }
 
+/// A Rust identifier for a variable name: `der(x)` becomes `der_x`.
+fn ident(name: &str) -> String {
+    name.replace('(', "_").replace(')', "")
+}
+
+/// Calculated locals (the Model Exchange states that are not outputs, and the
+/// state derivatives): an enum with names and value references, no values.
+fn generate_locals(
+    out: &mut String,
+    enum_name: &str,
+    what: &str,
+    vars: &[&ScalarVariable],
+) -> std::fmt::Result {
+    let e = enum_name;
+    writeln!(out, "/// The {what} of the model description.")?;
+    writeln!(out, "#[allow(non_camel_case_types)]")?;
+    writeln!(out, "#[derive(Clone, Copy, Debug, PartialEq, Eq)]")?;
+    writeln!(out, "pub enum {e} {{")?;
+    for v in vars {
+        let d = v.description.as_deref().unwrap_or("");
+        let unit = v
+            .real
+            .as_ref()
+            .and_then(|r| r.unit.as_deref())
+            .unwrap_or("");
+        writeln!(out, "    /// `{}`: {d} \\[{unit}\\].", v.name)?;
+        writeln!(out, "    {},", ident(&v.name))?;
+    }
+    writeln!(out, "}}\n")?;
+    writeln!(out, "impl {e} {{")?;
+    writeln!(out, "    /// All variants, in model-description order.")?;
+    writeln!(out, "    pub const ALL: [{e}; {}] = [", vars.len())?;
+    for v in vars {
+        writeln!(out, "        {e}::{},", ident(&v.name))?;
+    }
+    writeln!(out, "    ];\n")?;
+    writeln!(out, "    /// Position in [`Self::ALL`].")?;
+    writeln!(out, "    pub const fn index(self) -> usize {{")?;
+    writeln!(out, "        self as usize")?;
+    writeln!(out, "    }}\n")?;
+    writeln!(out, "    /// The variable's name in the model description.")?;
+    writeln!(out, "    pub const fn name(self) -> &'static str {{")?;
+    writeln!(out, "        match self {{")?;
+    for v in vars {
+        writeln!(out, "            {e}::{} => {:?},", ident(&v.name), v.name)?;
+    }
+    writeln!(out, "        }}\n    }}\n")?;
+    writeln!(out, "    /// The variable's value reference.")?;
+    writeln!(out, "    pub const fn value_reference(self) -> u32 {{")?;
+    writeln!(out, "        match self {{")?;
+    for v in vars {
+        writeln!(
+            out,
+            "            {e}::{} => {},",
+            ident(&v.name),
+            v.value_reference
+        )?;
+    }
+    writeln!(out, "        }}\n    }}\n}}\n")?;
+    Ok(())
+}
+
+/// The continuous states in the order of their derivatives (the Model
+/// Exchange state vector) and the derivatives' value references.
+fn generate_state_vector(out: &mut String, vars: &[ScalarVariable]) -> std::fmt::Result {
+    let pairs: Vec<(u32, u32)> = vars
+        .iter()
+        .filter_map(|d| {
+            let state = d.real.as_ref()?.derivative?;
+            Some((
+                vars.get(state.checked_sub(1)?)?.value_reference,
+                d.value_reference,
+            ))
+        })
+        .collect();
+    let list = |f: fn(&(u32, u32)) -> u32| {
+        pairs
+            .iter()
+            .map(|p| f(p).to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    writeln!(
+        out,
+        "/// Value references of the continuous states, in the order of the Model Exchange state vector."
+    )?;
+    writeln!(
+        out,
+        "pub const STATE_VALUE_REFERENCES: [u32; {}] = [{}];",
+        pairs.len(),
+        list(|p| p.0)
+    )?;
+    writeln!(
+        out,
+        "/// Value references of the state derivatives, in the same order."
+    )?;
+    writeln!(
+        out,
+        "pub const DERIVATIVE_VALUE_REFERENCES: [u32; {}] = [{}];\n",
+        pairs.len(),
+        list(|p| p.1)
+    )?;
+    Ok(())
+}
+
 /// String parameters: an enum with names, value references and start values
 /// (the values themselves are kept by the model, not in a generated struct).
 fn generate_string_parameters(out: &mut String, vars: &[ScalarVariable]) -> std::fmt::Result {
@@ -560,6 +741,16 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
             .filter(|v| v.causality == c && v.real.is_some())
             .collect::<Vec<_>>()
     };
+    let derivatives: Vec<&ScalarVariable> = vars
+        .iter()
+        .filter(|v| v.real.as_ref().is_some_and(|r| r.derivative.is_some()))
+        .collect();
+    let states: Vec<&ScalarVariable> = vars
+        .iter()
+        .filter(|v| {
+            v.causality == "local" && v.real.as_ref().is_some_and(|r| r.derivative.is_none())
+        })
+        .collect();
     let groups = [
         Group {
             ty: "f64",
@@ -620,6 +811,14 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
         generate_group(&mut out, g)?;
     }
     generate_string_parameters(&mut out, vars)?;
+    generate_locals(
+        &mut out,
+        "Local",
+        "continuous states that are not outputs (calculated locals)",
+        &states,
+    )?;
+    generate_locals(&mut out, "Derivative", "state derivatives", &derivatives)?;
+    generate_state_vector(&mut out, vars)?;
     writeln!(out, "impl IntParam {{")?;
     writeln!(
         out,
@@ -645,6 +844,10 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
         writeln!(out, "    /// One of the {}.", g.what)?;
         writeln!(out, "    {e}({e}),", e = g.enum_name)?;
     }
+    writeln!(out, "    /// A continuous state that is not an output.")?;
+    writeln!(out, "    Local(Local),")?;
+    writeln!(out, "    /// A state derivative.")?;
+    writeln!(out, "    Derivative(Derivative),")?;
     writeln!(out, "}}\n")?;
     writeln!(out, "impl RealVar {{")?;
     writeln!(
@@ -667,10 +870,22 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
             )?;
         }
     }
+    for (e, list) in [("Local", &states), ("Derivative", &derivatives)] {
+        for v in list.iter() {
+            writeln!(
+                out,
+                "            {} => Some(RealVar::{e}({e}::{})),",
+                v.value_reference,
+                ident(&v.name)
+            )?;
+        }
+    }
     writeln!(out, "            _ => None,\n        }}\n    }}\n")?;
     writeln!(out, "    /// The variable's name in the model description.")?;
     writeln!(out, "    pub const fn name(self) -> &'static str {{")?;
     writeln!(out, "        match self {{")?;
+    writeln!(out, "            RealVar::Local(var) => var.name(),")?;
+    writeln!(out, "            RealVar::Derivative(var) => var.name(),")?;
     for g in &groups {
         writeln!(
             out,

@@ -10,6 +10,15 @@
   generationTool="amc_rov_iv (Rust)"
   variableNamingConvention="flat"
   numberOfEventIndicators="0">
+  <ModelExchange
+    modelIdentifier="amc_rov_iv"
+    needsExecutionTool="false"
+    completedIntegratorStepNotNeeded="true"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="true"/>
   <CoSimulation
     modelIdentifier="amc_rov_iv"
     needsExecutionTool="false"
@@ -21,7 +30,7 @@
     canNotUseMemoryManagementFunctions="true"
     canGetAndSetFMUstate="true"
     canSerializeFMUstate="true"
-    providesDirectionalDerivative="false"/>
+    providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="m">
       <BaseUnit m="1"/>
@@ -72,6 +81,15 @@
     </Unit>
     <Unit name="N/V">
       <BaseUnit m="-1" s="1" A="1"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="N/s">
+      <BaseUnit kg="1" m="1" s="-3"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit rad="1" s="-2"/>
     </Unit>
     <Unit name="1">
       <BaseUnit />
@@ -349,24 +367,136 @@
     <ScalarVariable name="parameter_file" valueReference="400" description="TOML parameter set, absolute or relative to the FMU's resources/ folder; empty = built-in defaults. Precedence: defaults &lt; file &lt; start values set by the importer" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
+    <ScalarVariable name="quat_w" valueReference="500" description="Attitude unit quaternion, scalar part eta (Fossen eq. 2.69; BODY to NED); a Model Exchange state, calculated at initialization from the start values of phi, theta, psi" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="quat_x" valueReference="501" description="Attitude unit quaternion, vector part eps1; a Model Exchange state, calculated from phi, theta, psi" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="quat_y" valueReference="502" description="Attitude unit quaternion, vector part eps2; a Model Exchange state, calculated from phi, theta, psi" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="quat_z" valueReference="503" description="Attitude unit quaternion, vector part eps3; a Model Exchange state, calculated from phi, theta, psi" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="T1_lag" valueReference="504" description="Thrust lag state of thruster 1 (a Model Exchange state); with t1_tau &gt; 0 it is T1; with t1_tau = 0 it is frozen (zero derivative) and set to the steady thrust at every event" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="T2_lag" valueReference="505" description="Thrust lag state of thruster 2 (a Model Exchange state); with t2_tau &gt; 0 it is T2; with t2_tau = 0 it is frozen (zero derivative) and set to the steady thrust at every event" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="T3_lag" valueReference="506" description="Thrust lag state of thruster 3 (a Model Exchange state); with t3_tau &gt; 0 it is T3; with t3_tau = 0 it is frozen (zero derivative) and set to the steady thrust at every event" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="600" description="North velocity of CO, R(q) [u v w]: the time derivative of state x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(y)" valueReference="601" description="East velocity of CO: the time derivative of state y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(z)" valueReference="602" description="Down velocity of CO: the time derivative of state z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(quat_w)" valueReference="603" description="Quaternion rate, scalar part, with the norm-stabilizing term: the time derivative of state quat_w" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1/s" derivative="89"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(quat_x)" valueReference="604" description="Quaternion rate, eps1: the time derivative of state quat_x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1/s" derivative="90"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(quat_y)" valueReference="605" description="Quaternion rate, eps2: the time derivative of state quat_y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1/s" derivative="91"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(quat_z)" valueReference="606" description="Quaternion rate, eps3: the time derivative of state quat_z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="1/s" derivative="92"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(u)" valueReference="607" description="Surge acceleration (body): the time derivative of state u" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="7"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(v)" valueReference="608" description="Sway acceleration (body): the time derivative of state v" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="8"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(w)" valueReference="609" description="Heave acceleration (body): the time derivative of state w" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="9"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(p)" valueReference="610" description="Roll acceleration (body): the time derivative of state p" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(q)" valueReference="611" description="Pitch acceleration (body): the time derivative of state q" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="11"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(r)" valueReference="612" description="Yaw acceleration (body): the time derivative of state r" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="12"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(T1_lag)" valueReference="613" description="Rate of the thrust lag state of thruster 1: the time derivative of state T1_lag" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N/s" derivative="93"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(T2_lag)" valueReference="614" description="Rate of the thrust lag state of thruster 2: the time derivative of state T2_lag" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N/s" derivative="94"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(T3_lag)" valueReference="615" description="Rate of the thrust lag state of thruster 3: the time derivative of state T3_lag" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N/s" derivative="95"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="1" dependencies=""/>
-      <Unknown index="2" dependencies=""/>
-      <Unknown index="3" dependencies=""/>
-      <Unknown index="4" dependencies=""/>
-      <Unknown index="5" dependencies=""/>
-      <Unknown index="6" dependencies=""/>
-      <Unknown index="7" dependencies=""/>
-      <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
-      <Unknown index="10" dependencies=""/>
-      <Unknown index="11" dependencies=""/>
-      <Unknown index="12" dependencies=""/>
-      <Unknown index="13" dependencies="16" dependenciesKind="dependent"/>
-      <Unknown index="14" dependencies="17" dependenciesKind="dependent"/>
-      <Unknown index="15" dependencies="18" dependenciesKind="dependent"/>
+      <Unknown index="1" dependencies="1"/>
+      <Unknown index="2" dependencies="2"/>
+      <Unknown index="3" dependencies="3"/>
+      <Unknown index="4" dependencies="89 90 91 92"/>
+      <Unknown index="5" dependencies="89 90 91 92"/>
+      <Unknown index="6" dependencies="89 90 91 92"/>
+      <Unknown index="7" dependencies="7"/>
+      <Unknown index="8" dependencies="8"/>
+      <Unknown index="9" dependencies="9"/>
+      <Unknown index="10" dependencies="10"/>
+      <Unknown index="11" dependencies="11"/>
+      <Unknown index="12" dependencies="12"/>
+      <Unknown index="13" dependencies="16 93"/>
+      <Unknown index="14" dependencies="17 94"/>
+      <Unknown index="15" dependencies="18 95"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="96" dependencies="7 8 9 89 90 91 92"/>
+      <Unknown index="97" dependencies="7 8 9 89 90 91 92"/>
+      <Unknown index="98" dependencies="7 8 9 89 90 91 92"/>
+      <Unknown index="99" dependencies="10 11 12 89 90 91 92"/>
+      <Unknown index="100" dependencies="10 11 12 89 90 91 92"/>
+      <Unknown index="101" dependencies="10 11 12 89 90 91 92"/>
+      <Unknown index="102" dependencies="10 11 12 89 90 91 92"/>
+      <Unknown index="103" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
+      <Unknown index="104" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
+      <Unknown index="105" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
+      <Unknown index="106" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
+      <Unknown index="107" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
+      <Unknown index="108" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
+      <Unknown index="109" dependencies="16 93"/>
+      <Unknown index="110" dependencies="17 94"/>
+      <Unknown index="111" dependencies="18 95"/>
+    </Derivatives>
+    <InitialUnknowns>
+      <Unknown index="89" dependencies="4 5 6"/>
+      <Unknown index="90" dependencies="4 5 6"/>
+      <Unknown index="91" dependencies="4 5 6"/>
+      <Unknown index="92" dependencies="4 5 6"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="96"/>
+      <Unknown index="97"/>
+      <Unknown index="98"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
+      <Unknown index="105"/>
+      <Unknown index="106"/>
+      <Unknown index="107"/>
+      <Unknown index="108"/>
+      <Unknown index="109"/>
+      <Unknown index="110"/>
+      <Unknown index="111"/>
+    </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

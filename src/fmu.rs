@@ -4,9 +4,10 @@
 //! The C exports themselves are generated in [`crate::fmi`].
 
 use crate::physics::integrator::{SubstepError, MAX_SUBSTEPS};
-use crate::physics::vehicle::StepError;
-use crate::plant::{Plant, Snapshot, DEFAULT_TOLERANCE, SNAPSHOT_VALUES};
-use crate::variables::{IntParam, RealVar, StrParam, GUID, MODEL_IDENTIFIER};
+use crate::physics::model_exchange::Linearization;
+use crate::physics::vehicle::{StateVector, StepError, STATE_LEN};
+use crate::plant::{state_index, Plant, Snapshot, DEFAULT_TOLERANCE, SNAPSHOT_VALUES};
+use crate::variables::{IntParam, Output, RealVar, StrParam, GUID, MODEL_IDENTIFIER};
 use fmi_export::{Access, Model, StepFailure, VarType, Variable};
 use std::path::Path;
 
@@ -32,6 +33,7 @@ impl Model for Plant {
                     RealVar::Output(_) => Access::OutputWithStart,
                     RealVar::Param(p) if p.is_tunable() => Access::TunableParameter,
                     RealVar::Param(_) => Access::FixedParameter,
+                    RealVar::Local(_) | RealVar::Derivative(_) => Access::CalculatedLocal,
                 },
             }),
             VarType::Integer => IntParam::from_value_reference(vr).map(|p| Variable {
@@ -147,7 +149,126 @@ impl Model for Plant {
         }
         Ok(Snapshot::from_values(&values))
     }
+
+    const MODEL_EXCHANGE: bool = true;
+    const CONTINUOUS_STATES: usize = STATE_LEN;
+
+    fn use_model_exchange(&mut self) {
+        Plant::use_model_exchange(self);
+    }
+
+    fn set_time(&mut self, t: f64) {
+        self.set_me_time(t);
+    }
+
+    fn get_continuous_states(&self, x: &mut [f64]) -> Result<(), String> {
+        let state = self.continuous_states()?;
+        for (slot, v) in x.iter_mut().zip(state.iter()) {
+            *slot = *v;
+        }
+        Ok(())
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        let state = StateVector::from_iterator(x.iter().copied());
+        Plant::set_continuous_states(self, &state)
+    }
+
+    fn get_derivatives(&self, dx: &mut [f64]) -> Result<(), String> {
+        let d = self.derivatives()?;
+        if let Some(k) = d.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "the derivative of state {} is not finite (check the parameters and the states)",
+                crate::variables::Derivative::ALL
+                    .get(k)
+                    .map_or("?", |v| v.name())
+            ));
+        }
+        for (slot, v) in dx.iter_mut().zip(d.iter()) {
+            *slot = *v;
+        }
+        Ok(())
+    }
+
+    fn update_discrete_states(&mut self) -> bool {
+        self.settle_thrust_at_event()
+    }
+
+    const DIRECTIONAL_DERIVATIVES: bool = true;
+
+    fn linearize(&mut self) -> Result<(), String> {
+        match self.linearization() {
+            Some(_) => Ok(()),
+            None => Err("the plant is not initialized".to_string()),
+        }
+    }
+
+    fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
+        let lin = self
+            .cached_linearization()
+            .ok_or_else(|| "the plant is not initialized".to_string())?;
+        partial(lin, unknown, known)
+    }
 }
+
+/// Which matrix row an unknown is: a state derivative (rows of `A`, `B`) or
+/// an output (rows of `C`, `D`).
+enum Row {
+    Derivative(usize),
+    Output(usize),
+}
+
+/// Which matrix column a known is: a continuous state or an input.
+enum Column {
+    State(usize),
+    Input(usize),
+}
+
+/// `∂unknown/∂known` from the plant's Jacobians, by value reference.
+fn partial(lin: &Linearization, unknown: u32, known: u32) -> Result<f64, String> {
+    let row = match RealVar::from_value_reference(unknown) {
+        Some(RealVar::Derivative(d)) => Row::Derivative(d.index()),
+        Some(RealVar::Output(o)) => Row::Output(o.index()),
+        other => {
+            return Err(format!(
+                "value reference {unknown} ({}) is not an unknown of a directional derivative: those are the state derivatives der(...) and the outputs",
+                other.map_or("no Real variable", |v| v.name())
+            ))
+        }
+    };
+    let column = match (RealVar::from_value_reference(known), state_index(known)) {
+        (_, Some(k)) => Column::State(k),
+        (Some(RealVar::Input(i)), None) => Column::Input(i.index()),
+        (other, None) => {
+            return Err(format!(
+                "value reference {known} ({}) is not a known of a directional derivative: those are the continuous states and the inputs",
+                other.map_or("no Real variable", |v| v.name())
+            ))
+        }
+    };
+    let value = match (row, column) {
+        (Row::Derivative(r), Column::State(c)) => lin.a.get((r, c)),
+        (Row::Derivative(r), Column::Input(c)) => lin.b.get((r, c)),
+        (Row::Output(r), Column::State(c)) => lin.c.get((r, c)),
+        (Row::Output(r), Column::Input(c)) => lin.d.get((r, c)),
+    }
+    .copied()
+    .unwrap_or(0.0);
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(format!(
+            "the derivative of {} with respect to {} is not defined here ({}; at θ = ±90° the Euler-angle outputs are singular)",
+            RealVar::from_value_reference(unknown).map_or("?", |v| v.name()),
+            RealVar::from_value_reference(known).map_or("?", |v| v.name()),
+            value
+        ))
+    }
+}
+
+/// The output order of [`Linearization`]'s `C`/`D` rows is the model
+/// description's (checked by a unit test).
+const _: () = assert!(Output::ALL.len() == crate::physics::model_exchange::OUTPUT_LEN);
 
 /// The importer's view of a step the plant could not make.
 fn step_failure(plant: &Plant, error: StepError, from: f64, step: f64) -> StepFailure {

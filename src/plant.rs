@@ -6,12 +6,14 @@
 
 use crate::parameter_file;
 use crate::physics::integrator::Method;
+use crate::physics::kinematics::quaternion_from_euler;
+use crate::physics::model_exchange::{normalized, Linearization};
 use crate::physics::vehicle::{
-    HeldInputs, ParameterError, StateVector, StepError, Vehicle, STATE_LEN,
+    HeldInputs, ParameterError, StateVector, StepError, Vehicle, QUAT, STATE_LEN, THRUST,
 };
 use crate::variables::{
-    Input, Inputs, IntParam, IntParameters, Output, OutputValues, Param, Parameters, RealVar,
-    StrParam,
+    Input, Inputs, IntParam, IntParameters, Local, Output, OutputValues, Param, Parameters,
+    RealVar, StrParam, STATE_VALUE_REFERENCES,
 };
 use nalgebra::Vector3;
 use std::fmt;
@@ -166,6 +168,12 @@ pub struct Plant {
     parameter_file: String,
     /// Parameters the importer set explicitly (they win over the file).
     explicit: [bool; Param::ALL.len()],
+    /// Instantiated for Model Exchange: the importer integrates the state, so
+    /// everything is computed from the normalized quaternion.
+    model_exchange: bool,
+    /// The Jacobians at the current point, once asked for; cleared by every
+    /// change of state, input, parameter or time.
+    jacobian: Option<Linearization>,
 }
 
 impl Default for Plant {
@@ -184,6 +192,8 @@ impl Default for Plant {
             method: Method::Rk4 { h_max: 0.0 },
             parameter_file: StrParam::parameter_file.start().to_string(),
             explicit: [false; Param::ALL.len()],
+            model_exchange: false,
+            jacobian: None,
         }
     }
 }
@@ -259,9 +269,46 @@ impl Plant {
             RealVar::Param(p) => self.snap.params.get(p),
             RealVar::Input(i) => self.snap.inputs.get(i),
             RealVar::Output(o) => match &self.vehicle {
+                Some(v) if self.model_exchange => {
+                    v.output(&normalized(&self.snap.state), || self.held(v), o)
+                }
                 Some(v) => v.output(&self.snap.state, || self.held(v), o),
                 None => self.snap.start.get(o),
             },
+            RealVar::Local(l) => self.local(l),
+            // Before initialization with invalid parameters there are none: 0.
+            RealVar::Derivative(d) => self
+                .derivatives()
+                .ok()
+                .and_then(|dx| dx.get(d.index()).copied())
+                .unwrap_or(0.0),
+        }
+    }
+
+    /// A continuous state that is not an output (see
+    /// [`Plant::continuous_states`]).
+    fn local(&self, l: Local) -> f64 {
+        let index = match l {
+            Local::quat_w => QUAT,
+            Local::quat_x => QUAT + 1,
+            Local::quat_y => QUAT + 2,
+            Local::quat_z => QUAT + 3,
+            Local::T1_lag => THRUST,
+            Local::T2_lag => THRUST + 1,
+            Local::T3_lag => THRUST + 2,
+        };
+        match self.continuous_states() {
+            Ok(x) => x.get(index).copied().unwrap_or(0.0),
+            // Invalid parameters before initialization: what the start
+            // values alone say (the quaternion of φ, θ, ψ; the thrusts).
+            Err(_) => {
+                let s = &self.snap.start;
+                let q = quaternion_from_euler(s.phi, s.theta, s.psi);
+                [q.x, q.y, q.z, q.w, s.T1, s.T2, s.T3]
+                    .get(l.index())
+                    .copied()
+                    .unwrap_or(0.0)
+            }
         }
     }
 
@@ -274,7 +321,10 @@ impl Plant {
         if !value.is_finite() {
             return Err(SetError::NotFinite);
         }
+        self.jacobian = None;
         match var {
+            // Calculated: the FMI layer never sets them.
+            RealVar::Local(_) | RealVar::Derivative(_) => {}
             RealVar::Input(i) => *self.snap.inputs.get_mut(i) = value,
             RealVar::Output(o) => *self.snap.start.get_mut(o) = value,
             RealVar::Param(p) => {
@@ -345,6 +395,7 @@ impl Plant {
         vehicle.settle_unlagged_thrust(&mut x, &self.held(&vehicle));
         self.snap.state = x;
         self.vehicle = Some(vehicle);
+        self.jacobian = None;
         Ok(warnings)
     }
 
@@ -358,6 +409,7 @@ impl Plant {
             let held = self.held(v);
             v.advance_with(&mut self.snap.state, &held, dt, self.method)?;
             self.snap.time = from + dt;
+            self.jacobian = None;
         }
         Ok(())
     }
@@ -383,6 +435,112 @@ impl Plant {
             self.vehicle = None;
         }
         self.snap = *snap;
+        self.jacobian = None;
         Ok(())
     }
+
+    /// Switches the plant to Model Exchange: outputs and derivatives are
+    /// computed from the normalized quaternion of the importer's state.
+    pub fn use_model_exchange(&mut self) {
+        self.model_exchange = true;
+    }
+
+    /// Sets the time (Model Exchange: the model is autonomous, so only the
+    /// reported time changes).
+    pub fn set_me_time(&mut self, t: f64) {
+        self.snap.time = t;
+    }
+
+    /// Sets the continuous states (Model Exchange, [`StateVector`] order;
+    /// finite values). Refused, with nothing changed, for a quaternion whose
+    /// norm is too small to normalize.
+    pub fn set_continuous_states(&mut self, x: &StateVector) -> Result<(), String> {
+        let norm = x.fixed_rows::<4>(QUAT).norm();
+        if norm.is_nan() || norm <= MIN_QUATERNION_NORM {
+            return Err(format!(
+                "the quaternion states (quat_w, quat_x, quat_y, quat_z) = ({}, {}, {}, {}) have norm {norm}, below {MIN_QUATERNION_NORM}: no attitude can be computed from them",
+                x[QUAT],
+                x[QUAT + 1],
+                x[QUAT + 2],
+                x[QUAT + 3]
+            ));
+        }
+        self.snap.state = *x;
+        self.jacobian = None;
+        Ok(())
+    }
+
+    /// Before initialization: the vehicle and the state that
+    /// [`Plant::initialize`] would make of the parameters and start values
+    /// as set now (a `parameter_file` is applied only by `initialize`).
+    fn provisional(&self) -> Result<(Vehicle, StateVector), String> {
+        let (vehicle, _, _) = build(&self.snap).map_err(|e| e.to_string())?;
+        let mut x = vehicle.initial_state(&self.snap.start);
+        vehicle.settle_unlagged_thrust(&mut x, &self.held(&vehicle));
+        Ok((vehicle, x))
+    }
+
+    /// The continuous states ([`StateVector`] order): the state once
+    /// initialized, before that the provisional initial state.
+    pub fn continuous_states(&self) -> Result<StateVector, String> {
+        match &self.vehicle {
+            Some(_) => Ok(self.snap.state),
+            None => self.provisional().map(|(_, x)| x),
+        }
+    }
+
+    /// The Model Exchange state derivatives at the current state and inputs
+    /// (before initialization, at the provisional initial state).
+    pub fn derivatives(&self) -> Result<StateVector, String> {
+        match &self.vehicle {
+            Some(v) => Ok(v.derivative_model_exchange(&self.snap.state, &self.held(v))),
+            None => {
+                let (v, x) = self.provisional()?;
+                Ok(v.derivative_model_exchange(&x, &self.held(&v)))
+            }
+        }
+    }
+
+    /// Event-mode update: the frozen lag state of each thruster without lag
+    /// takes its steady thrust (as a Co-Simulation step ends). Returns
+    /// whether a state changed.
+    pub fn settle_thrust_at_event(&mut self) -> bool {
+        let Some(v) = &self.vehicle else {
+            return false;
+        };
+        let before = self.snap.state;
+        let held = self.held(v);
+        v.settle_unlagged_thrust(&mut self.snap.state, &held);
+        let changed = self.snap.state != before;
+        if changed {
+            self.jacobian = None;
+        }
+        changed
+    }
+
+    /// Computes (once per point) the Jacobians of the Model Exchange
+    /// right-hand side and the outputs; `None` before initialization.
+    pub fn linearization(&mut self) -> Option<&Linearization> {
+        if self.jacobian.is_none() {
+            let v = self.vehicle.as_ref()?;
+            let i = &self.snap.inputs;
+            self.jacobian = Some(v.linearize(&self.snap.state, [i.u1, i.u2, i.u3], &self.held(v)));
+        }
+        self.jacobian.as_ref()
+    }
+
+    /// The cached Jacobians, if [`Plant::linearization`] computed them for
+    /// the current point.
+    pub fn cached_linearization(&self) -> Option<&Linearization> {
+        self.jacobian.as_ref()
+    }
+}
+
+/// Smallest quaternion norm [`Plant::set_continuous_states`] accepts.
+pub const MIN_QUATERNION_NORM: f64 = 1e-3;
+
+/// The position in the [`StateVector`] of the continuous state with value
+/// reference `vr`.
+pub fn state_index(vr: u32) -> Option<usize> {
+    STATE_VALUE_REFERENCES.iter().position(|&s| s == vr)
 }

@@ -49,6 +49,10 @@ pub enum Access {
     OutputWithStart,
     /// `causality="output"` computed by the model: never settable.
     CalculatedOutput,
+    /// `causality="local"` computed by the model (a Model Exchange state
+    /// that is not an output, a state derivative): never settable; states
+    /// are set with `fmi2SetContinuousStates`.
+    CalculatedLocal,
 }
 
 /// What the FMI layer needs to know of one variable.
@@ -154,11 +158,17 @@ pub trait Model: Clone + Debug + Send + 'static {
     /// The number of continuous states `nx` (fixed, as in the model description).
     const CONTINUOUS_STATES: usize = 0;
 
+    /// Called right after [`Model::new`] when the instance is for Model
+    /// Exchange (the importer integrates the continuous states).
+    fn use_model_exchange(&mut self) {}
     /// Sets the independent variable time (Model Exchange).
     fn set_time(&mut self, _t: f64) {}
     /// Writes the `CONTINUOUS_STATES` continuous states into `x` (the layer
-    /// checks the length).
-    fn get_continuous_states(&self, _x: &mut [f64]) {}
+    /// checks the length); before initialization, the states the start
+    /// values give. `Err` says why they cannot be computed.
+    fn get_continuous_states(&self, _x: &mut [f64]) -> Result<(), String> {
+        Ok(())
+    }
     /// Sets the continuous states from `x` (length and finiteness checked by
     /// the layer); `Err` names a state the model cannot take (nothing changes).
     fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), String> {

@@ -43,3 +43,28 @@ pub fn coriolis_a_forces(m_a_diagonal: &Vector6<f64>, nu: &Vector6<f64>) -> Vect
     let moment = -a.cross(&v) - b.cross(&w);
     Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z)
 }
+
+/// Jacobian `∂(C_A(ν) ν)/∂ν` of [`coriolis_a_forces`] (6×6): with
+/// `a = A₁₁ν₁`, `b = A₂₂ν₂`,
+///
+/// ```text
+/// ∂f/∂v = S(ω) A₁₁              ∂f/∂ω = −S(a)
+/// ∂n/∂v = S(v) A₁₁ − S(a)       ∂n/∂ω = S(ω) A₂₂ − S(b)
+/// ```
+pub fn coriolis_a_forces_jacobian(m_a_diagonal: &Vector6<f64>, nu: &Vector6<f64>) -> Matrix6<f64> {
+    let am = m_a_diagonal.component_mul(nu);
+    let v = Vector3::new(nu[0], nu[1], nu[2]);
+    let w = Vector3::new(nu[3], nu[4], nu[5]);
+    let a = Vector3::new(am[0], am[1], am[2]);
+    let b = Vector3::new(am[3], am[4], am[5]);
+    let a11 = nalgebra::Matrix3::from_diagonal(&m_a_diagonal.fixed_rows::<3>(0).into_owned());
+    let a22 = nalgebra::Matrix3::from_diagonal(&m_a_diagonal.fixed_rows::<3>(3).into_owned());
+    let mut j = Matrix6::zeros();
+    j.fixed_view_mut::<3, 3>(0, 0).copy_from(&(skew(&w) * a11));
+    j.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&a)));
+    j.fixed_view_mut::<3, 3>(3, 0)
+        .copy_from(&(skew(&v) * a11 - skew(&a)));
+    j.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(skew(&w) * a22 - skew(&b)));
+    j
+}

@@ -33,3 +33,14 @@ pub fn damping_forces(
 ) -> Vector6<f64> {
     -(linear + quadratic.component_mul(&nu_r.abs())).component_mul(nu_r)
 }
+
+/// Diagonal of the Jacobian `∂(D(ν_r) ν_r)/∂ν_r` of [`damping_forces`]:
+/// `d/dx [−(l + q|x|) x] = −(l + 2 q |x|)` per degree of freedom (continuous
+/// at x = 0, where `x|x|` is once differentiable).
+pub fn damping_forces_jacobian(
+    linear: &Vector6<f64>,
+    quadratic: &Vector6<f64>,
+    nu_r: &Vector6<f64>,
+) -> Vector6<f64> {
+    -(linear + quadratic.component_mul(&nu_r.abs()) * 2.0)
+}

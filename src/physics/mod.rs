@@ -15,6 +15,7 @@ pub mod added_mass;
 pub mod damping;
 pub mod integrator;
 pub mod kinematics;
+pub mod model_exchange;
 pub mod restoring;
 pub mod rigid_body;
 pub mod thrusters;

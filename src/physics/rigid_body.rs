@@ -78,3 +78,29 @@ pub fn coriolis_rb_forces(
     let moment = r_g.cross(&wxv) * m - (inertia_co * w).cross(&w);
     Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z)
 }
+
+/// Jacobian `∂(C_RB(ν) ν)/∂ν` of [`coriolis_rb_forces`] (6×6), from
+/// differentiating eq. 3.60's force form term by term, with `ν = [v; ω]`:
+///
+/// ```text
+/// ∂f/∂v = m S(ω)            ∂f/∂ω = −m S(v) + m S(r_g×ω) − m S(ω) S(r_g)
+/// ∂n/∂v = m S(r_g) S(ω)     ∂n/∂ω = −m S(r_g) S(v) + S(ω) I_o − S(I_o ω)
+/// ```
+pub fn coriolis_rb_forces_jacobian(
+    m: f64,
+    r_g: &Vector3<f64>,
+    inertia_co: &Matrix3<f64>,
+    nu: &Vector6<f64>,
+) -> Matrix6<f64> {
+    let v = Vector3::new(nu[0], nu[1], nu[2]);
+    let w = Vector3::new(nu[3], nu[4], nu[5]);
+    let (sv, sw, sr) = (skew(&v), skew(&w), skew(r_g));
+    let mut j = Matrix6::zeros();
+    j.fixed_view_mut::<3, 3>(0, 0).copy_from(&(sw * m));
+    j.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&((skew(&r_g.cross(&w)) - sv - sw * sr) * m));
+    j.fixed_view_mut::<3, 3>(3, 0).copy_from(&(sr * sw * m));
+    j.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(-(sr * sv) * m + sw * inertia_co - skew(&(inertia_co * w))));
+    j
+}

@@ -32,6 +32,19 @@ impl Thruster {
         }
     }
 
+    /// `dT_ss/du` of [`Thruster::steady_thrust`]: the gain of the voltage's
+    /// side inside the limits (`k_fwd` at `u = 0`, as `steady_thrust` uses it
+    /// there), 0 beyond them, where the clamp holds the thrust.
+    pub fn steady_thrust_slope(&self, voltage: f64) -> f64 {
+        if voltage.abs() >= self.u_max {
+            0.0
+        } else if voltage >= 0.0 {
+            self.k_fwd
+        } else {
+            self.k_rev
+        }
+    }
+
     /// Whether the delivered thrust is a lagged state (`tau > 0`).
     pub fn has_lag(&self) -> bool {
         self.tau > 0.0

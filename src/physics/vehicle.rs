@@ -24,10 +24,14 @@ pub const STATE_LEN: usize = 16;
 /// frame, delivered thrust).
 pub type StateVector = SVector<f64, STATE_LEN>;
 
-const POS: usize = 0;
-const QUAT: usize = 3;
-const NU: usize = 7;
-const THRUST: usize = 13;
+/// Offset of the NED position in the [`StateVector`].
+pub const POS: usize = 0;
+/// Offset of the attitude quaternion `[η, ε₁, ε₂, ε₃]`.
+pub const QUAT: usize = 3;
+/// Offset of `ν = [u, v, w, p, q, r]`.
+pub const NU: usize = 7;
+/// Offset of the three thrust (lag) states.
+pub const THRUST: usize = 13;
 
 /// Inputs held constant over one communication step (zero-order hold).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,18 +92,18 @@ fn normalize_quaternion(x: &mut StateVector) {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Vehicle {
     params: Parameters,
-    weight: f64,
-    buoyancy: f64,
-    r_g: Vector3<f64>,
-    r_b: Vector3<f64>,
-    inertia_co: Matrix3<f64>,
+    pub(super) weight: f64,
+    pub(super) buoyancy: f64,
+    pub(super) r_g: Vector3<f64>,
+    pub(super) r_b: Vector3<f64>,
+    pub(super) inertia_co: Matrix3<f64>,
     mass: Matrix6<f64>,
-    mass_a: Vector6<f64>,
-    mass_inv: Matrix6<f64>,
-    damping_linear: Vector6<f64>,
-    damping_quadratic: Vector6<f64>,
+    pub(super) mass_a: Vector6<f64>,
+    pub(super) mass_inv: Matrix6<f64>,
+    pub(super) damping_linear: Vector6<f64>,
+    pub(super) damping_quadratic: Vector6<f64>,
     thrusters: [Thruster; 3],
-    allocation: Matrix6x3<f64>,
+    pub(super) allocation: Matrix6x3<f64>,
 }
 
 fn require(

@@ -5,7 +5,7 @@
 //! names in another crate: each generated function is a single forward to
 //! its generic counterpart in [`crate::fmi2::ffi`], where all the checking is.
 
-/// Exports the FMI 2.0 common and Co-Simulation functions for a [`Model`](crate::Model).
+/// Exports the FMI 2.0 common, Co-Simulation and Model Exchange functions for a [`Model`](crate::Model).
 ///
 /// Invoke it once, in the crate that builds the FMU's shared library, inside
 /// a module of its own:
@@ -16,7 +16,8 @@
 /// }
 /// ```
 ///
-/// The module then holds the 34 `fmi2…` functions and re-exports
+/// The module then holds the 44 `fmi2…` functions (a model without Model
+/// Exchange refuses its functions and its instantiation) and re-exports
 /// [`types`](crate::fmi2::types), so Rust tests can call them in-process.
 #[macro_export]
 macro_rules! export_fmi2 {
@@ -68,6 +69,16 @@ macro_rules! export_fmi2 {
             fmi2GetIntegerStatus(c: $crate::fmi2::types::fmi2Component, s: $crate::fmi2::types::fmi2StatusKind, value: *mut $crate::fmi2::types::fmi2Integer) -> $crate::fmi2::types::fmi2Status;
             fmi2GetBooleanStatus(c: $crate::fmi2::types::fmi2Component, s: $crate::fmi2::types::fmi2StatusKind, value: *mut $crate::fmi2::types::fmi2Boolean) -> $crate::fmi2::types::fmi2Status;
             fmi2GetStringStatus(c: $crate::fmi2::types::fmi2Component, s: $crate::fmi2::types::fmi2StatusKind, value: *mut $crate::fmi2::types::fmi2String) -> $crate::fmi2::types::fmi2Status;
+            fmi2EnterEventMode(c: $crate::fmi2::types::fmi2Component) -> $crate::fmi2::types::fmi2Status;
+            fmi2NewDiscreteStates(c: $crate::fmi2::types::fmi2Component, eventInfo: *mut $crate::fmi2::types::fmi2EventInfo) -> $crate::fmi2::types::fmi2Status;
+            fmi2EnterContinuousTimeMode(c: $crate::fmi2::types::fmi2Component) -> $crate::fmi2::types::fmi2Status;
+            fmi2CompletedIntegratorStep(c: $crate::fmi2::types::fmi2Component, noSetFMUStatePriorToCurrentPoint: $crate::fmi2::types::fmi2Boolean, enterEventMode: *mut $crate::fmi2::types::fmi2Boolean, terminateSimulation: *mut $crate::fmi2::types::fmi2Boolean) -> $crate::fmi2::types::fmi2Status;
+            fmi2SetTime(c: $crate::fmi2::types::fmi2Component, time: $crate::fmi2::types::fmi2Real) -> $crate::fmi2::types::fmi2Status;
+            fmi2SetContinuousStates(c: $crate::fmi2::types::fmi2Component, x: *const $crate::fmi2::types::fmi2Real, nx: usize) -> $crate::fmi2::types::fmi2Status;
+            fmi2GetEventIndicators(c: $crate::fmi2::types::fmi2Component, eventIndicators: *mut $crate::fmi2::types::fmi2Real, ni: usize) -> $crate::fmi2::types::fmi2Status;
+            fmi2GetContinuousStates(c: $crate::fmi2::types::fmi2Component, x: *mut $crate::fmi2::types::fmi2Real, nx: usize) -> $crate::fmi2::types::fmi2Status;
+            fmi2GetDerivatives(c: $crate::fmi2::types::fmi2Component, derivatives: *mut $crate::fmi2::types::fmi2Real, nx: usize) -> $crate::fmi2::types::fmi2Status;
+            fmi2GetNominalsOfContinuousStates(c: $crate::fmi2::types::fmi2Component, x_nominal: *mut $crate::fmi2::types::fmi2Real, nx: usize) -> $crate::fmi2::types::fmi2Status;
         }
     };
 }

@@ -1,4 +1,5 @@
-//! The C-facing functions of the FMI 2.0 Co-Simulation API, generic over
+//! The C-facing functions of the FMI 2.0 API (common, Co-Simulation and
+//! Model Exchange), generic over
 //! the [`Model`]; [`crate::export_fmi2!`] gives each its `#[no_mangle]
 //! extern "C"` name in the model's library.
 //!
@@ -9,7 +10,7 @@
 #![allow(non_snake_case)]
 
 use crate::fmi2::instance::Instance;
-use crate::fmi2::machine::Call;
+use crate::fmi2::machine::{Call, Interface};
 use crate::fmi2::types::*;
 use crate::logger::Logger;
 use crate::model::Model;
@@ -217,12 +218,21 @@ pub unsafe fn fmi2Instantiate<M: Model>(
         if name.trim().is_empty() {
             return fail("instanceName is NULL or blank; give every instance a name".to_string());
         }
-        if fmuType != FMI2_CO_SIMULATION {
-            return fail(format!(
-                "fmuType = {fmuType}: {} supports only Co-Simulation (fmi2CoSimulation = 1)",
-                M::MODEL_IDENTIFIER
-            ));
-        }
+        let interface = match fmuType {
+            FMI2_CO_SIMULATION => Interface::CoSimulation,
+            FMI2_MODEL_EXCHANGE if M::MODEL_EXCHANGE => Interface::ModelExchange,
+            FMI2_MODEL_EXCHANGE => {
+                return fail(format!(
+                    "fmuType = fmi2ModelExchange: {} supports only Co-Simulation (fmi2CoSimulation = 1)",
+                    M::MODEL_IDENTIFIER
+                ))
+            }
+            other => {
+                return fail(format!(
+                    "fmuType = {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+                ))
+            }
+        };
         // SAFETY: NULL or NUL-terminated by the FMI contract.
         match unsafe { c_str(fmuGUID) } {
             Some(g) if g == M::GUID => {}
@@ -250,6 +260,7 @@ pub unsafe fn fmi2Instantiate<M: Model>(
         };
         let inst = Instance::<M>::new(
             &name,
+            interface,
             f.logger,
             f.componentEnvironment,
             loggingOn != FMI2_FALSE,
@@ -766,10 +777,12 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
     unsafe { entry::<M>(c, Call::DeSerializeFMUstate, String::new, body) }
 }
 
-/// Not provided (`providesDirectionalDerivative="false"`).
+/// Directional derivatives of state derivatives and outputs with respect to
+/// continuous states and inputs (exact, from the model's Jacobian).
 ///
 /// # Safety
-/// FMI 2.0 contract for `c`; the arrays are not touched.
+/// FMI 2.0 contract: `vUnknown_ref` and `dvUnknown` hold `nUnknown`
+/// elements, `vKnown_ref` and `dvKnown` hold `nKnown`.
 pub unsafe fn fmi2GetDirectionalDerivative<M: Model>(
     c: fmi2Component,
     vUnknown_ref: *const fmi2ValueReference,
@@ -779,22 +792,25 @@ pub unsafe fn fmi2GetDirectionalDerivative<M: Model>(
     dvKnown: *const fmi2Real,
     dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    let _ = (
-        vUnknown_ref,
-        nUnknown,
-        vKnown_ref,
-        nKnown,
-        dvKnown,
-        dvUnknown,
-    );
+    let call = Call::GetDirectionalDerivative;
+    let args = || format!("nUnknown={nUnknown}, nKnown={nKnown}");
     let body = |inst: &mut Instance<M>| {
-        inst.refuse(
-            Call::GetDirectionalDerivative,
-            "not provided (providesDirectionalDerivative=\"false\")",
-        )
+        // SAFETY: the importer promises the announced lengths.
+        let arrays = unsafe {
+            array(inst, call, "vUnknown_ref", vUnknown_ref, nUnknown).and_then(|u| {
+                let k = array(inst, call, "vKnown_ref", vKnown_ref, nKnown)?;
+                let seed = array(inst, call, "dvKnown", dvKnown, nKnown)?;
+                let out = array_mut(inst, call, "dvUnknown", dvUnknown, nUnknown)?;
+                Ok((u, k, seed, out))
+            })
+        };
+        match arrays {
+            Ok((u, k, seed, out)) => inst.get_directional_derivative(u, k, seed, out),
+            Err(status) => status,
+        }
     };
     // SAFETY: `c` is passed on under the FMI contract.
-    unsafe { entry::<M>(c, Call::GetDirectionalDerivative, String::new, body) }
+    unsafe { entry::<M>(c, call, args, body) }
 }
 
 /// Not supported (`canInterpolateInputs="false"`).
@@ -976,5 +992,230 @@ pub unsafe fn fmi2GetStringStatus<M: Model>(
         entry::<M>(c, Call::GetStringStatus, String::new, |inst| {
             inst.no_status(Call::GetStringStatus)
         })
+    }
+}
+
+/// Model Exchange: enters Event Mode.
+///
+/// # Safety
+/// FMI 2.0 contract for `c`.
+pub unsafe fn fmi2EnterEventMode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is passed on under the FMI contract.
+    unsafe {
+        entry(
+            c,
+            Call::EnterEventMode,
+            String::new,
+            Instance::<M>::enter_event_mode,
+        )
+    }
+}
+
+/// Model Exchange: the event update; fills `eventInfo`.
+///
+/// # Safety
+/// FMI 2.0 contract: `eventInfo` is NULL or writable.
+pub unsafe fn fmi2NewDiscreteStates<M: Model>(
+    c: fmi2Component,
+    eventInfo: *mut fmi2EventInfo,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: NULL or writable by the FMI contract.
+        match unsafe { eventInfo.as_mut() } {
+            Some(info) => inst.new_discrete_states(info),
+            None => inst.refuse(Call::NewDiscreteStates, "fmi2EventInfo is NULL"),
+        }
+    };
+    // SAFETY: `c` is passed on under the FMI contract.
+    unsafe { entry::<M>(c, Call::NewDiscreteStates, String::new, body) }
+}
+
+/// Model Exchange: enters Continuous-Time Mode.
+///
+/// # Safety
+/// FMI 2.0 contract for `c`.
+pub unsafe fn fmi2EnterContinuousTimeMode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is passed on under the FMI contract.
+    unsafe {
+        entry(
+            c,
+            Call::EnterContinuousTimeMode,
+            String::new,
+            Instance::<M>::enter_continuous_time_mode,
+        )
+    }
+}
+
+/// Model Exchange: an integrator step is complete; never asks for an event
+/// or termination (`completedIntegratorStepNotNeeded="true"`).
+///
+/// # Safety
+/// FMI 2.0 contract: the two out-pointers are NULL or writable.
+pub unsafe fn fmi2CompletedIntegratorStep<M: Model>(
+    c: fmi2Component,
+    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    enterEventMode: *mut fmi2Boolean,
+    terminateSimulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    let _ = noSetFMUStatePriorToCurrentPoint;
+    let body = |inst: &mut Instance<M>| {
+        let call = Call::CompletedIntegratorStep;
+        // SAFETY: NULL or writable by the FMI contract.
+        let slots = unsafe { (enterEventMode.as_mut(), terminateSimulation.as_mut()) };
+        match slots {
+            (Some(event), Some(terminate)) => {
+                *event = FMI2_FALSE;
+                *terminate = FMI2_FALSE;
+                fmi2OK
+            }
+            (None, _) => inst.refuse(call, "enterEventMode is NULL"),
+            (_, None) => inst.refuse(call, "terminateSimulation is NULL"),
+        }
+    };
+    // SAFETY: `c` is passed on under the FMI contract.
+    unsafe { entry::<M>(c, Call::CompletedIntegratorStep, String::new, body) }
+}
+
+/// Model Exchange: sets the independent variable time.
+///
+/// # Safety
+/// FMI 2.0 contract for `c`.
+pub unsafe fn fmi2SetTime<M: Model>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    // SAFETY: `c` is passed on under the FMI contract.
+    unsafe {
+        entry::<M>(
+            c,
+            Call::SetTime,
+            || format!("time={time}"),
+            |inst| inst.set_time(time),
+        )
+    }
+}
+
+/// Model Exchange: sets the `nx` continuous states.
+///
+/// # Safety
+/// FMI 2.0 contract: `x` holds `nx` elements.
+pub unsafe fn fmi2SetContinuousStates<M: Model>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    let call = Call::SetContinuousStates;
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: the importer promises `nx` elements.
+        match unsafe { array(inst, call, "x", x, nx) } {
+            Ok(values) => inst.set_continuous_states(values),
+            Err(status) => status,
+        }
+    };
+    // SAFETY: `c` is passed on under the FMI contract.
+    unsafe { entry::<M>(c, call, || format!("nx={nx}"), body) }
+}
+
+/// Shared body of the Model Exchange functions that fill an array of `n`
+/// values: checks the array, then `fill` writes it.
+///
+/// # Safety
+/// FMI 2.0 contract: `out` holds `n` writable elements; `c` as for [`entry`].
+unsafe fn fill_values<M: Model>(
+    c: fmi2Component,
+    call: Call,
+    what: &str,
+    out: *mut fmi2Real,
+    n: usize,
+    fill: impl FnOnce(&mut Instance<M>, &mut [f64]) -> fmi2Status,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: the importer promises `n` writable elements.
+        match unsafe { array_mut(inst, call, what, out, n) } {
+            Ok(values) => fill(inst, values),
+            Err(status) => status,
+        }
+    };
+    // SAFETY: `c` is passed on under the FMI contract.
+    unsafe { entry::<M>(c, call, || format!("n={n}"), body) }
+}
+
+/// Model Exchange: the event indicators (the models have none: `ni` must be 0).
+///
+/// # Safety
+/// FMI 2.0 contract: `eventIndicators` holds `ni` elements.
+pub unsafe fn fmi2GetEventIndicators<M: Model>(
+    c: fmi2Component,
+    eventIndicators: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
+    // SAFETY: arguments passed on under the FMI contract.
+    unsafe {
+        fill_values::<M>(
+            c,
+            Call::GetEventIndicators,
+            "eventIndicators",
+            eventIndicators,
+            ni,
+            |inst, values| inst.get_event_indicators(values.len()),
+        )
+    }
+}
+
+/// Model Exchange: reads the `nx` continuous states.
+///
+/// # Safety
+/// FMI 2.0 contract: `x` holds `nx` writable elements.
+pub unsafe fn fmi2GetContinuousStates<M: Model>(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: arguments passed on under the FMI contract.
+    unsafe {
+        fill_values::<M>(c, Call::GetContinuousStates, "x", x, nx, |inst, values| {
+            inst.get_continuous_states(values)
+        })
+    }
+}
+
+/// Model Exchange: the `nx` state derivatives at the current states, inputs and time.
+///
+/// # Safety
+/// FMI 2.0 contract: `derivatives` holds `nx` writable elements.
+pub unsafe fn fmi2GetDerivatives<M: Model>(
+    c: fmi2Component,
+    derivatives: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: arguments passed on under the FMI contract.
+    unsafe {
+        fill_values::<M>(
+            c,
+            Call::GetDerivatives,
+            "derivatives",
+            derivatives,
+            nx,
+            |inst, values| inst.get_derivatives(values),
+        )
+    }
+}
+
+/// Model Exchange: the nominal magnitudes of the `nx` continuous states.
+///
+/// # Safety
+/// FMI 2.0 contract: `x_nominal` holds `nx` writable elements.
+pub unsafe fn fmi2GetNominalsOfContinuousStates<M: Model>(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: arguments passed on under the FMI contract.
+    unsafe {
+        fill_values::<M>(
+            c,
+            Call::GetNominalsOfContinuousStates,
+            "x_nominal",
+            x_nominal,
+            nx,
+            |inst, values| inst.get_nominals(values),
+        )
     }
 }

@@ -12,8 +12,10 @@
 //!   state, from which `fmi2SetFMUstate` (to a state saved earlier) or
 //!   `fmi2Reset` recover.
 
-use crate::fmi2::machine::{Call, MachineState};
-use crate::fmi2::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
+use crate::fmi2::machine::{Call, Interface, MachineState};
+use crate::fmi2::types::{
+    fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2EventInfo, fmi2Status, FMI2_FALSE, FMI2_TRUE,
+};
 use crate::logger::{Category, Logger};
 use crate::model::{Access, Model, StepFailure, VarType, Variable};
 use crate::serialize::{self, SavedState};
@@ -33,6 +35,7 @@ const TIME_SLACK_ULPS: f64 = 64.0;
 #[derive(Debug)]
 pub struct Instance<M: Model> {
     logger: Logger,
+    interface: Interface,
     state: MachineState,
     model: M,
     stop_time: Option<f64>,
@@ -46,6 +49,7 @@ impl<M: Model> Instance<M> {
     /// A new instance in state `Instantiated`.
     pub fn new(
         name: &str,
+        interface: Interface,
         callback: fmi2CallbackLogger,
         environment: fmi2ComponentEnvironment,
         logging_on: bool,
@@ -53,13 +57,23 @@ impl<M: Model> Instance<M> {
     ) -> Instance<M> {
         Instance {
             logger: Logger::new(callback, environment, name, logging_on),
+            interface,
             state: MachineState::Instantiated,
-            model: M::new(),
+            model: Self::fresh_model(interface),
             stop_time: None,
             resources,
             strings: Vec::new(),
             saved: HashMap::new(),
         }
+    }
+
+    /// A model with every start value, told whether it serves Model Exchange.
+    fn fresh_model(interface: Interface) -> M {
+        let mut model = M::new();
+        if interface == Interface::ModelExchange {
+            model.use_model_exchange();
+        }
+        model
     }
 
     /// The instance's logger.
@@ -80,6 +94,16 @@ impl<M: Model> Instance<M> {
 
     /// Checks the calling sequence; logs and refuses a call in the wrong state.
     pub fn check_state(&self, call: Call) -> Result<(), fmi2Status> {
+        if let Some(own) = call.interface().filter(|&i| i != self.interface) {
+            return Err(self.refuse(
+                call,
+                &format!(
+                    "{} is a {own} function; this instance was instantiated for {}",
+                    call.name(),
+                    self.interface
+                ),
+            ));
+        }
         if call.is_allowed_in(self.state) {
             Ok(())
         } else {
@@ -163,7 +187,10 @@ impl<M: Model> Instance<M> {
     pub fn exit_initialization_mode(&mut self) -> fmi2Status {
         match self.model.initialize(self.resources.as_deref()) {
             Ok(warnings) => {
-                self.state = MachineState::StepComplete;
+                self.state = match self.interface {
+                    Interface::CoSimulation => MachineState::StepComplete,
+                    Interface::ModelExchange => MachineState::EventMode,
+                };
                 self.finish(Call::ExitInitializationMode, &warnings)
             }
             Err(why) => self.refuse(Call::ExitInitializationMode, &why),
@@ -179,7 +206,7 @@ impl<M: Model> Instance<M> {
     /// `fmi2Reset`: back to `Instantiated` with every start value restored.
     /// Saved FMU states stay valid.
     pub fn reset(&mut self) -> fmi2Status {
-        self.model = M::new();
+        self.model = Self::fresh_model(self.interface);
         self.stop_time = None;
         self.state = MachineState::Instantiated;
         fmi2OK
@@ -210,7 +237,16 @@ impl<M: Model> Instance<M> {
     /// for its causality, variability and initial attribute.
     fn check_settable(&self, var: Variable) -> Result<(), String> {
         match var.access {
-            Access::Input | Access::TunableParameter => Ok(()),
+            Access::Input => Ok(()),
+            _ if self.state == MachineState::ContinuousTimeMode => Err(format!(
+                "{} is not an input: in Continuous-Time Mode only continuous inputs may be set; call fmi2EnterEventMode first",
+                var.name
+            )),
+            Access::TunableParameter => Ok(()),
+            Access::CalculatedLocal => Err(format!(
+                "{} is calculated by the model and cannot be set (continuous states are set with fmi2SetContinuousStates)",
+                var.name
+            )),
             _ if !self.state.is_initialized() && var.access != Access::CalculatedOutput => Ok(()),
             Access::FixedParameter => Err(format!(
                 "parameter {} is fixed and cannot be set after initialization",
@@ -522,6 +558,15 @@ impl<M: Model> Instance<M> {
             Ok(s) => (s.snapshot.clone(), s.machine),
             Err(status) => return status,
         };
+        if let Some(other) = machine.interface().filter(|&i| i != self.interface) {
+            return self.refuse(
+                call,
+                &format!(
+                    "the FMU state was saved in state {machine} of a {other} instance; this instance is {}",
+                    self.interface
+                ),
+            );
+        }
         match self.model.restore(&snapshot, machine.is_initialized()) {
             Ok(()) => {
                 self.state = machine;
@@ -571,6 +616,172 @@ impl<M: Model> Instance<M> {
         let call = Call::DeSerializeFMUstate;
         let saved = serialize::deserialize::<M>(bytes).map_err(|why| self.refuse(call, &why))?;
         self.store_state(call, existing, saved)
+    }
+
+    /// Refuses an array of the wrong length for the continuous states.
+    fn check_nx(&self, call: Call, what: &str, n: usize) -> Result<(), fmi2Status> {
+        if n == M::CONTINUOUS_STATES {
+            Ok(())
+        } else {
+            Err(self.refuse(
+                call,
+                &format!(
+                    "{what} = {n}, but the model has {} continuous states (numberOfContinuousStates)",
+                    M::CONTINUOUS_STATES
+                ),
+            ))
+        }
+    }
+
+    /// `fmi2SetTime`.
+    pub fn set_time(&mut self, t: f64) -> fmi2Status {
+        if !t.is_finite() {
+            return self.refuse(Call::SetTime, &format!("time = {t} is not a finite number"));
+        }
+        self.model.set_time(t);
+        fmi2OK
+    }
+
+    /// `fmi2SetContinuousStates`: all values are checked first (count,
+    /// finite, and whatever the model requires); if one is refused nothing is
+    /// set.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> fmi2Status {
+        let call = Call::SetContinuousStates;
+        if let Err(status) = self.check_nx(call, "nx", x.len()) {
+            return status;
+        }
+        if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return self.refuse(
+                call,
+                &format!("x[{i}] = {v} is not a finite number; the states are unchanged"),
+            );
+        }
+        match self.model.set_continuous_states(x) {
+            Ok(()) => fmi2OK,
+            Err(why) => self.refuse(call, &format!("{why}; the states are unchanged")),
+        }
+    }
+
+    /// `fmi2GetContinuousStates`.
+    pub fn get_continuous_states(&self, x: &mut [f64]) -> fmi2Status {
+        let call = Call::GetContinuousStates;
+        if let Err(status) = self.check_nx(call, "nx", x.len()) {
+            return status;
+        }
+        match self.model.get_continuous_states(x) {
+            Ok(()) => fmi2OK,
+            Err(why) => self.refuse(call, &why),
+        }
+    }
+
+    /// `fmi2GetDerivatives`.
+    pub fn get_derivatives(&self, dx: &mut [f64]) -> fmi2Status {
+        let call = Call::GetDerivatives;
+        if let Err(status) = self.check_nx(call, "nx", dx.len()) {
+            return status;
+        }
+        match self.model.get_derivatives(dx) {
+            Ok(()) => fmi2OK,
+            Err(why) => self.refuse(call, &why),
+        }
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates`.
+    pub fn get_nominals(&self, out: &mut [f64]) -> fmi2Status {
+        if let Err(status) = self.check_nx(Call::GetNominalsOfContinuousStates, "nx", out.len()) {
+            return status;
+        }
+        self.model.get_nominals(out);
+        fmi2OK
+    }
+
+    /// `fmi2GetEventIndicators`: the models have none.
+    pub fn get_event_indicators(&self, n: usize) -> fmi2Status {
+        if n == 0 {
+            fmi2OK
+        } else {
+            self.refuse(
+                Call::GetEventIndicators,
+                &format!(
+                    "ni = {n}, but the model has no event indicators (numberOfEventIndicators = 0)"
+                ),
+            )
+        }
+    }
+
+    /// `fmi2EnterEventMode`.
+    pub fn enter_event_mode(&mut self) -> fmi2Status {
+        self.state = MachineState::EventMode;
+        fmi2OK
+    }
+
+    /// `fmi2NewDiscreteStates`: the model's event update; no time events,
+    /// no further iteration.
+    pub fn new_discrete_states(&mut self, info: &mut fmi2EventInfo) -> fmi2Status {
+        let changed = self.model.update_discrete_states();
+        *info = fmi2EventInfo {
+            newDiscreteStatesNeeded: FMI2_FALSE,
+            terminateSimulation: FMI2_FALSE,
+            nominalsOfContinuousStatesChanged: FMI2_FALSE,
+            valuesOfContinuousStatesChanged: if changed { FMI2_TRUE } else { FMI2_FALSE },
+            nextEventTimeDefined: FMI2_FALSE,
+            nextEventTime: 0.0,
+        };
+        fmi2OK
+    }
+
+    /// `fmi2EnterContinuousTimeMode`.
+    pub fn enter_continuous_time_mode(&mut self) -> fmi2Status {
+        self.state = MachineState::ContinuousTimeMode;
+        fmi2OK
+    }
+
+    /// `fmi2GetDirectionalDerivative`: `dvUnknown = J dvKnown` with
+    /// `J[i][j] = ∂unknown_i/∂known_j` from the model's exact partial
+    /// derivatives. Every value reference and seed is checked before
+    /// anything is written.
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> fmi2Status {
+        let call = Call::GetDirectionalDerivative;
+        if !M::DIRECTIONAL_DERIVATIVES {
+            return self.refuse(
+                call,
+                "not provided by this model (providesDirectionalDerivative=\"false\")",
+            );
+        }
+        if let Some((j, v)) = seed.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return self.refuse(call, &format!("dvKnown[{j}] = {v} is not a finite number"));
+        }
+        if let Err(why) = self.model.linearize() {
+            return self.refuse(call, &why);
+        }
+        if let (Some(&u0), Some(&k0)) = (unknowns.first(), knowns.first()) {
+            let pairs = unknowns
+                .iter()
+                .map(|&u| (u, k0))
+                .chain(knowns.iter().map(|&k| (u0, k)));
+            for (u, k) in pairs {
+                if let Err(why) = self.model.partial_derivative(u, k) {
+                    return self.refuse(call, &why);
+                }
+            }
+        }
+        for (slot, &u) in out.iter_mut().zip(unknowns) {
+            let mut sum = 0.0;
+            for (&k, &dv) in knowns.iter().zip(seed) {
+                match self.model.partial_derivative(u, k) {
+                    Ok(partial) => sum += partial * dv,
+                    Err(why) => return self.refuse(call, &why),
+                }
+            }
+            *slot = sum;
+        }
+        fmi2OK
     }
 
     /// Logs the call (debug category `logCalls`) if enabled.

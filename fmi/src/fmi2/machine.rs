@@ -1,5 +1,13 @@
-//! The FMI 2.0 Co-Simulation calling-sequence state machine (FMI 2.0.4,
-//! §4.2.4): which function may be called in which state.
+//! The FMI 2.0 calling-sequence state machines of Co-Simulation (FMI 2.0.4,
+//! §4.2.4) and Model Exchange (§3.2.3): which function may be called in
+//! which state.
+//!
+//! The two machines share their first states (Instantiated,
+//! InitializationMode) and their last (Terminated, Error); in between, a
+//! Co-Simulation instance is in StepComplete/StepFailed/StepCanceled and a
+//! Model Exchange instance in EventMode/ContinuousTimeMode, so one bit mask
+//! per call covers both, and each interface's own functions are refused in
+//! an instance of the other ([`Call::interface`]).
 //!
 //! `StepInProgress` never occurs (steps are synchronous, so `fmi2DoStep`
 //! never returns `fmi2Pending`), and `StartAndEnd` is the absence of an
@@ -24,6 +32,28 @@ pub enum MachineState {
     Terminated,
     /// A computation failed; recover with `fmi2SetFMUstate` or `fmi2Reset`.
     Error,
+    /// Model Exchange: after initialization and `fmi2EnterEventMode`.
+    EventMode,
+    /// Model Exchange: between `fmi2EnterContinuousTimeMode` and the next event.
+    ContinuousTimeMode,
+}
+
+/// The interface an instance was instantiated for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    /// `fmi2ModelExchange`: the importer integrates the continuous states.
+    ModelExchange,
+    /// `fmi2CoSimulation`: the FMU integrates over communication steps.
+    CoSimulation,
+}
+
+impl fmt::Display for Interface {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Interface::ModelExchange => "Model Exchange",
+            Interface::CoSimulation => "Co-Simulation",
+        })
+    }
 }
 
 impl MachineState {
@@ -37,6 +67,8 @@ impl MachineState {
             MachineState::StepCanceled => 5,
             MachineState::Terminated => 6,
             MachineState::Error => 7,
+            MachineState::EventMode => 8,
+            MachineState::ContinuousTimeMode => 9,
         }
     }
 
@@ -50,6 +82,8 @@ impl MachineState {
             5 => Some(MachineState::StepCanceled),
             6 => Some(MachineState::Terminated),
             7 => Some(MachineState::Error),
+            8 => Some(MachineState::EventMode),
+            9 => Some(MachineState::ContinuousTimeMode),
             _ => None,
         }
     }
@@ -60,6 +94,20 @@ impl MachineState {
             self,
             MachineState::Instantiated | MachineState::InitializationMode
         )
+    }
+
+    /// The interface whose machine has this state, or `None` for the
+    /// states both machines share.
+    pub const fn interface(self) -> Option<Interface> {
+        match self {
+            MachineState::StepComplete | MachineState::StepFailed | MachineState::StepCanceled => {
+                Some(Interface::CoSimulation)
+            }
+            MachineState::EventMode | MachineState::ContinuousTimeMode => {
+                Some(Interface::ModelExchange)
+            }
+            _ => None,
+        }
     }
 
     const fn bit(self) -> u16 {
@@ -77,6 +125,8 @@ impl fmt::Display for MachineState {
             MachineState::StepCanceled => "StepCanceled",
             MachineState::Terminated => "Terminated",
             MachineState::Error => "Error",
+            MachineState::EventMode => "EventMode",
+            MachineState::ContinuousTimeMode => "ContinuousTimeMode",
         })
     }
 }
@@ -115,6 +165,16 @@ pub enum Call {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetDerivatives,
+    GetNominalsOfContinuousStates,
 }
 
 const INSTANTIATED: u16 = MachineState::Instantiated.bit();
@@ -124,8 +184,13 @@ const FAILED: u16 = MachineState::StepFailed.bit();
 const CANCELED: u16 = MachineState::StepCanceled.bit();
 const TERMINATED: u16 = MachineState::Terminated.bit();
 const ERROR: u16 = MachineState::Error.bit();
-/// States after initialization in which values can be read.
-const READABLE: u16 = INIT | COMPLETE | FAILED | CANCELED | TERMINATED | ERROR;
+const EVENT: u16 = MachineState::EventMode.bit();
+const CONTINUOUS: u16 = MachineState::ContinuousTimeMode.bit();
+/// States in which values can be read (both interfaces).
+const READABLE: u16 = INIT | COMPLETE | FAILED | CANCELED | EVENT | CONTINUOUS | TERMINATED | ERROR;
+/// Model Exchange states in which the continuous states and their
+/// derivatives can be read.
+const ME_READABLE: u16 = INIT | EVENT | CONTINUOUS | TERMINATED | ERROR;
 /// Every state of a live instance.
 const ANY: u16 = INSTANTIATED | READABLE;
 
@@ -163,6 +228,43 @@ impl Call {
             Call::GetIntegerStatus => "fmi2GetIntegerStatus",
             Call::GetBooleanStatus => "fmi2GetBooleanStatus",
             Call::GetStringStatus => "fmi2GetStringStatus",
+            Call::EnterEventMode => "fmi2EnterEventMode",
+            Call::NewDiscreteStates => "fmi2NewDiscreteStates",
+            Call::EnterContinuousTimeMode => "fmi2EnterContinuousTimeMode",
+            Call::CompletedIntegratorStep => "fmi2CompletedIntegratorStep",
+            Call::SetTime => "fmi2SetTime",
+            Call::SetContinuousStates => "fmi2SetContinuousStates",
+            Call::GetEventIndicators => "fmi2GetEventIndicators",
+            Call::GetContinuousStates => "fmi2GetContinuousStates",
+            Call::GetDerivatives => "fmi2GetDerivatives",
+            Call::GetNominalsOfContinuousStates => "fmi2GetNominalsOfContinuousStates",
+        }
+    }
+
+    /// The interface this function belongs to, or `None` for the functions
+    /// common to both.
+    pub const fn interface(self) -> Option<Interface> {
+        match self {
+            Call::SetRealInputDerivatives
+            | Call::GetRealOutputDerivatives
+            | Call::DoStep
+            | Call::CancelStep
+            | Call::GetStatus
+            | Call::GetRealStatus
+            | Call::GetIntegerStatus
+            | Call::GetBooleanStatus
+            | Call::GetStringStatus => Some(Interface::CoSimulation),
+            Call::EnterEventMode
+            | Call::NewDiscreteStates
+            | Call::EnterContinuousTimeMode
+            | Call::CompletedIntegratorStep
+            | Call::SetTime
+            | Call::SetContinuousStates
+            | Call::GetEventIndicators
+            | Call::GetContinuousStates
+            | Call::GetDerivatives
+            | Call::GetNominalsOfContinuousStates => Some(Interface::ModelExchange),
+            _ => None,
         }
     }
 
@@ -178,11 +280,13 @@ impl Call {
             | Call::DeSerializeFMUstate => ANY,
             Call::SetupExperiment | Call::EnterInitializationMode => INSTANTIATED,
             Call::ExitInitializationMode => INIT,
-            Call::Terminate => COMPLETE | FAILED,
+            Call::Terminate => COMPLETE | FAILED | EVENT | CONTINUOUS,
             Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => READABLE,
             Call::GetDirectionalDerivative => READABLE,
-            Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => {
-                INSTANTIATED | INIT | COMPLETE
+            // In ContinuousTimeMode only continuous inputs (checked per variable).
+            Call::SetReal => INSTANTIATED | INIT | COMPLETE | EVENT | CONTINUOUS,
+            Call::SetInteger | Call::SetBoolean | Call::SetString => {
+                INSTANTIATED | INIT | COMPLETE | EVENT
             }
             Call::SetRealInputDerivatives => INSTANTIATED | INIT | COMPLETE,
             Call::GetRealOutputDerivatives => COMPLETE | FAILED | CANCELED | TERMINATED | ERROR,
@@ -194,6 +298,16 @@ impl Call {
             | Call::GetIntegerStatus
             | Call::GetBooleanStatus
             | Call::GetStringStatus => COMPLETE | FAILED | TERMINATED,
+            Call::EnterEventMode => EVENT | CONTINUOUS,
+            Call::NewDiscreteStates | Call::EnterContinuousTimeMode => EVENT,
+            Call::CompletedIntegratorStep | Call::SetContinuousStates => CONTINUOUS,
+            Call::SetTime => EVENT | CONTINUOUS,
+            Call::GetEventIndicators | Call::GetContinuousStates | Call::GetDerivatives => {
+                ME_READABLE
+            }
+            Call::GetNominalsOfContinuousStates => {
+                INSTANTIATED | EVENT | CONTINUOUS | TERMINATED | ERROR
+            }
         }
     }
 

@@ -34,6 +34,8 @@ pub type fmi2Type = c_int;
 /// `fmi2DoStepStatus` (0), `fmi2PendingStatus` (1), `fmi2LastSuccessfulTime` (2), `fmi2Terminated` (3).
 pub type fmi2StatusKind = c_int;
 
+/// `fmi2ModelExchange` value of [`fmi2Type`].
+pub const FMI2_MODEL_EXCHANGE: fmi2Type = 0;
 /// `fmi2CoSimulation` value of [`fmi2Type`].
 pub const FMI2_CO_SIMULATION: fmi2Type = 1;
 /// `fmi2True`.
@@ -92,4 +94,22 @@ pub struct fmi2CallbackFunctions {
     pub stepFinished: fmi2StepFinished,
     /// Environment pointer for the callbacks.
     pub componentEnvironment: fmi2ComponentEnvironment,
+}
+
+/// What `fmi2NewDiscreteStates` reports (Model Exchange).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct fmi2EventInfo {
+    /// Another event iteration is needed.
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    /// The model asks to end the simulation.
+    pub terminateSimulation: fmi2Boolean,
+    /// The nominal values of the continuous states changed.
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    /// The values of the continuous states changed (re-read them).
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    /// `nextEventTime` holds the time of the next time event.
+    pub nextEventTimeDefined: fmi2Boolean,
+    /// Time of the next time event, if defined.
+    pub nextEventTime: fmi2Real,
 }

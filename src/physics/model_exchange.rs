@@ -1,0 +1,192 @@
+//! The right-hand side as an importer's integrator sees it (FMI Model
+//! Exchange), and its exact Jacobian.
+//!
+//! Under Co-Simulation the FMU's own integrator re-normalizes the quaternion
+//! after every substep. Under Model Exchange the importer integrates the 16
+//! states and nothing keeps `|q| = 1`, so here
+//!
+//! - everything is computed from the normalized `q̂ = q/|q|` (no output and
+//!   no force depends on `|q|`), and
+//! - `q̇ = ½ Q(q̂) ω + λ (1 − |q|²) q`: the first term is orthogonal to q
+//!   and leaves the norm alone, the second pulls a drifting norm back to 1
+//!   ([`quaternion_norm_restoring`]).
+//!
+//! [`Vehicle::linearize`] differentiates exactly that right-hand side and the
+//! outputs, term by term with the Jacobians next to each term's function
+//! (chain rule through `q̂`), never by finite differences.
+
+use super::added_mass::coriolis_a_forces_jacobian;
+use super::damping::damping_forces_jacobian;
+use super::kinematics::{
+    normalization_jacobian, pitch_gradient, quaternion_norm_restoring,
+    quaternion_norm_restoring_jacobian, quaternion_rate_jacobian_omega, quaternion_rate_jacobian_q,
+    roll_gradient, rotate_jacobian, rotate_to_body_jacobian, rotation_from_quaternion,
+    yaw_gradient,
+};
+use super::restoring::restoring_forces_jacobian;
+use super::rigid_body::coriolis_rb_forces_jacobian;
+use super::skew;
+use super::vehicle::{HeldInputs, StateVector, Vehicle, NU, POS, QUAT, STATE_LEN, THRUST};
+use nalgebra::{Matrix6, SMatrix, Vector3, Vector4, Vector6};
+
+/// Number of inputs: `u1, u2, u3, current_n, current_e, current_d`.
+pub const INPUT_LEN: usize = 6;
+/// Number of outputs: `x, y, z, φ, θ, ψ, u, v, w, p, q, r, T1, T2, T3`.
+pub const OUTPUT_LEN: usize = 15;
+
+/// Offset of the Euler angles among the outputs.
+const EULER_OUT: usize = 3;
+/// Offset of ν among the outputs.
+const NU_OUT: usize = 6;
+/// Offset of the delivered thrusts among the outputs.
+const THRUST_OUT: usize = 12;
+/// Offset of the current among the inputs.
+const CURRENT_IN: usize = 3;
+
+/// The linearization `δẋ = A δx + B δu`, `δy = C δx + D δu` at one point
+/// (states in [`StateVector`] order, inputs and outputs as
+/// [`INPUT_LEN`]/[`OUTPUT_LEN`] list them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Linearization {
+    /// `∂ẋ/∂x` (16×16).
+    pub a: SMatrix<f64, STATE_LEN, STATE_LEN>,
+    /// `∂ẋ/∂u` (16×6).
+    pub b: SMatrix<f64, STATE_LEN, INPUT_LEN>,
+    /// `∂y/∂x` (15×16).
+    pub c: SMatrix<f64, OUTPUT_LEN, STATE_LEN>,
+    /// `∂y/∂u` (15×6).
+    pub d: SMatrix<f64, OUTPUT_LEN, INPUT_LEN>,
+}
+
+/// The state with its quaternion scaled to unit norm (a zero quaternion,
+/// which the FMI layer refuses, would give NaN).
+pub fn normalized(x: &StateVector) -> StateVector {
+    let mut y = *x;
+    let norm = y.fixed_rows::<4>(QUAT).norm();
+    y.fixed_rows_mut::<4>(QUAT).unscale_mut(norm);
+    y
+}
+
+impl Vehicle {
+    /// The Model Exchange right-hand side: [`Vehicle::derivative`] at the
+    /// normalized state, plus the norm-stabilizing term in q̇.
+    pub fn derivative_model_exchange(&self, x: &StateVector, held: &HeldInputs) -> StateVector {
+        let mut dx = self.derivative(&normalized(x), held);
+        let q: Vector4<f64> = x.fixed_rows::<4>(QUAT).into_owned();
+        let mut rate = dx.fixed_rows_mut::<4>(QUAT);
+        rate += quaternion_norm_restoring(&q);
+        dx
+    }
+
+    /// The exact Jacobians of [`Vehicle::derivative_model_exchange`] and of
+    /// the outputs (computed from `q̂`) at state `x`, voltages `voltages`
+    /// and the inputs `held` made of them.
+    pub fn linearize(
+        &self,
+        x: &StateVector,
+        voltages: [f64; 3],
+        held: &HeldInputs,
+    ) -> Linearization {
+        let q: Vector4<f64> = x.fixed_rows::<4>(QUAT).into_owned();
+        let chain = normalization_jacobian(&q);
+        let q_hat = q / q.norm();
+        let rot = rotation_from_quaternion(&q_hat);
+        let nu: Vector6<f64> = x.fixed_rows::<6>(NU).into_owned();
+        let v = Vector3::new(nu[0], nu[1], nu[2]);
+        let omega = Vector3::new(nu[3], nu[4], nu[5]);
+        let current_body = rot.transpose() * held.current_ned;
+        let mut nu_r = nu;
+        nu_r.fixed_rows_mut::<3>(0).copy_from(&(v - current_body));
+
+        // ∂F/∂ν_r of F = τ − C_RB ν_r − C_A ν_r − D ν_r − g.
+        let d_forces_d_nu_r =
+            -(coriolis_rb_forces_jacobian(self.parameters().m, &self.r_g, &self.inertia_co, &nu_r)
+                + coriolis_a_forces_jacobian(&self.mass_a, &nu_r)
+                + Matrix6::from_diagonal(&damping_forces_jacobian(
+                    &self.damping_linear,
+                    &self.damping_quadratic,
+                    &nu_r,
+                )));
+        let d_forces_d_v_r = d_forces_d_nu_r.fixed_columns::<3>(0).into_owned();
+        // The current in the body frame and the down direction, through q̂.
+        let d_current_d_q = rotate_to_body_jacobian(&q_hat, &held.current_ned) * chain;
+        let d_down_d_q = rotate_to_body_jacobian(&q_hat, &Vector3::z()) * chain;
+        let d_forces_d_q = -(d_forces_d_v_r * d_current_d_q)
+            - restoring_forces_jacobian(self.weight, self.buoyancy, &self.r_g, &self.r_b)
+                * d_down_d_q;
+        // The current-rate term ν̇₁ += −ω × Rᵀv_c.
+        let s_omega = skew(&omega);
+
+        let slopes = Vector3::from_fn(|i, _| {
+            self.thrusters()
+                .get(i)
+                .map_or(0.0, |t| t.steady_thrust_slope(voltages[i]))
+        });
+
+        let mut a = SMatrix::<f64, STATE_LEN, STATE_LEN>::zeros();
+        let mut b = SMatrix::<f64, STATE_LEN, { INPUT_LEN }>::zeros();
+        let mut c = SMatrix::<f64, OUTPUT_LEN, STATE_LEN>::zeros();
+        let mut d = SMatrix::<f64, OUTPUT_LEN, { INPUT_LEN }>::zeros();
+
+        // ṗ = R(q̂) v
+        a.fixed_view_mut::<3, 4>(POS, QUAT)
+            .copy_from(&(rotate_jacobian(&q_hat, &v) * chain));
+        a.fixed_view_mut::<3, 3>(POS, NU).copy_from(&rot);
+        // q̇ = ½ Q(q̂) ω + λ (1 − |q|²) q
+        a.fixed_view_mut::<4, 4>(QUAT, QUAT).copy_from(
+            &(quaternion_rate_jacobian_q(&omega) * chain + quaternion_norm_restoring_jacobian(&q)),
+        );
+        a.fixed_view_mut::<4, 3>(QUAT, NU + 3)
+            .copy_from(&quaternion_rate_jacobian_omega(&q_hat));
+        // ν̇ = M⁻¹ F + [−ω × Rᵀ v_c ; 0]
+        let mut nu_dot_q = self.mass_inv * d_forces_d_q;
+        let mut current_rate_q = nu_dot_q.fixed_rows_mut::<3>(0);
+        current_rate_q -= s_omega * d_current_d_q;
+        a.fixed_view_mut::<6, 4>(NU, QUAT).copy_from(&nu_dot_q);
+        let mut nu_dot_nu = self.mass_inv * d_forces_d_nu_r;
+        let mut current_rate_omega = nu_dot_nu.fixed_view_mut::<3, 3>(0, 3);
+        current_rate_omega += skew(&current_body);
+        a.fixed_view_mut::<6, 6>(NU, NU).copy_from(&nu_dot_nu);
+        let mut nu_dot_current = self.mass_inv * (-(d_forces_d_v_r * rot.transpose()));
+        let mut current_rate_current = nu_dot_current.fixed_rows_mut::<3>(0);
+        current_rate_current -= s_omega * rot.transpose();
+        b.fixed_view_mut::<6, 3>(NU, CURRENT_IN)
+            .copy_from(&nu_dot_current);
+
+        for (i, t) in self.thrusters().iter().enumerate() {
+            let column = self.mass_inv * self.allocation.column(i);
+            if t.has_lag() {
+                // Ṫ = (T_ss(u) − T)/tau; the thrust is the lag state.
+                a.fixed_view_mut::<6, 1>(NU, THRUST + i).copy_from(&column);
+                a[(THRUST + i, THRUST + i)] = -1.0 / t.tau;
+                b[(THRUST + i, i)] = slopes[i] / t.tau;
+                c[(THRUST_OUT + i, THRUST + i)] = 1.0;
+            } else {
+                // The thrust is T_ss(u) itself; the frozen lag state has Ṫ = 0.
+                b.fixed_view_mut::<6, 1>(NU, i)
+                    .copy_from(&(column * slopes[i]));
+                d[(THRUST_OUT + i, i)] = slopes[i];
+            }
+        }
+
+        // Outputs: the position and ν are states; the angles come from q̂.
+        for k in 0..3 {
+            c[(k, POS + k)] = 1.0;
+        }
+        for k in 0..6 {
+            c[(NU_OUT + k, NU + k)] = 1.0;
+        }
+        for (k, gradient) in [
+            roll_gradient(&q_hat),
+            pitch_gradient(&q_hat),
+            yaw_gradient(&q_hat),
+        ]
+        .iter()
+        .enumerate()
+        {
+            c.fixed_view_mut::<1, 4>(EULER_OUT + k, QUAT)
+                .copy_from(&(gradient * chain));
+        }
+        Linearization { a, b, c, d }
+    }
+}
