@@ -131,8 +131,8 @@ impl Lcg {
     }
 }
 
-/// Every function of the FMI 2.0 common and Co-Simulation API.
-pub const ALL_FUNCTIONS: [&str; 34] = [
+/// Every function of the FMI 2.0 API: common, Co-Simulation, Model Exchange.
+pub const ALL_FUNCTIONS: [&str; 44] = [
     "fmi2GetTypesPlatform",
     "fmi2GetVersion",
     "fmi2SetDebugLogging",
@@ -167,7 +167,46 @@ pub const ALL_FUNCTIONS: [&str; 34] = [
     "fmi2GetIntegerStatus",
     "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetNominalsOfContinuousStates",
 ];
+
+/// The Model Exchange functions among [`ALL_FUNCTIONS`].
+pub const MODEL_EXCHANGE_FUNCTIONS: [&str; 10] = [
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetNominalsOfContinuousStates",
+];
+
+/// `fmi2EventInfo`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_of_continuous_states_changed: c_int,
+    pub values_of_continuous_states_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: f64,
+}
+
+/// `fmi2GetContinuousStates`, `fmi2GetDerivatives`, … : `(c, array, n)`.
+pub type ArrayOutFn = unsafe extern "C" fn(Component, *mut f64, usize) -> c_int;
 
 /// The functions of [`ALL_FUNCTIONS`] that take an instance (all but
 /// `fmi2GetTypesPlatform`, `fmi2GetVersion`, `fmi2Instantiate` and
@@ -223,6 +262,17 @@ pub struct Api {
     pub get_integer_status: unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int,
     pub get_boolean_status: unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int,
     pub get_string_status: unsafe extern "C" fn(Component, c_int, *mut *const c_char) -> c_int,
+    pub enter_event_mode: ComponentFn,
+    pub new_discrete_states: unsafe extern "C" fn(Component, *mut EventInfo) -> c_int,
+    pub enter_continuous_time_mode: ComponentFn,
+    pub completed_integrator_step:
+        unsafe extern "C" fn(Component, c_int, *mut c_int, *mut c_int) -> c_int,
+    pub set_time: unsafe extern "C" fn(Component, f64) -> c_int,
+    pub set_continuous_states: unsafe extern "C" fn(Component, *const f64, usize) -> c_int,
+    pub get_event_indicators: ArrayOutFn,
+    pub get_continuous_states: ArrayOutFn,
+    pub get_derivatives: ArrayOutFn,
+    pub get_nominals_of_continuous_states: ArrayOutFn,
 }
 
 /// `target/<profile>`: the test executable is `target/<profile>/deps/<test>-<hash>`.
@@ -314,6 +364,19 @@ pub fn api() -> &'static Api {
                 get_integer_status: load(&lib, "fmi2GetIntegerStatus"),
                 get_boolean_status: load(&lib, "fmi2GetBooleanStatus"),
                 get_string_status: load(&lib, "fmi2GetStringStatus"),
+                enter_event_mode: load(&lib, "fmi2EnterEventMode"),
+                new_discrete_states: load(&lib, "fmi2NewDiscreteStates"),
+                enter_continuous_time_mode: load(&lib, "fmi2EnterContinuousTimeMode"),
+                completed_integrator_step: load(&lib, "fmi2CompletedIntegratorStep"),
+                set_time: load(&lib, "fmi2SetTime"),
+                set_continuous_states: load(&lib, "fmi2SetContinuousStates"),
+                get_event_indicators: load(&lib, "fmi2GetEventIndicators"),
+                get_continuous_states: load(&lib, "fmi2GetContinuousStates"),
+                get_derivatives: load(&lib, "fmi2GetDerivatives"),
+                get_nominals_of_continuous_states: load(
+                    &lib,
+                    "fmi2GetNominalsOfContinuousStates",
+                ),
                 lib,
             }
         }
@@ -621,6 +684,70 @@ impl Fmu {
             importer.entries()
         );
         Fmu { c, importer }
+    }
+
+    /// A Model Exchange instance with a recording logger, logging off.
+    pub fn model_exchange(name: &str) -> Fmu {
+        let importer = Importer::new();
+        let cname = CString::new(name).expect("name without NUL");
+        let c = importer.instantiate(Some(&cname), MODEL_EXCHANGE, Some(&guid()), false);
+        assert!(
+            !c.is_null(),
+            "fmi2Instantiate({name}, ModelExchange) returned NULL; log: {:#?}",
+            importer.entries()
+        );
+        Fmu { c, importer }
+    }
+
+    /// Model Exchange: the event iteration after initialization or an
+    /// event (one `fmi2NewDiscreteStates`), then `fmi2EnterContinuousTimeMode`.
+    pub fn to_continuous_time(&self) -> EventInfo {
+        let mut info = EventInfo::default();
+        // SAFETY: `c` is live; `info` is a writable fmi2EventInfo.
+        assert_eq!(
+            unsafe { (api().new_discrete_states)(self.c, &mut info) },
+            OK
+        );
+        assert_eq!(self.call(api().enter_continuous_time_mode), OK);
+        info
+    }
+
+    /// `fmi2GetContinuousStates`, `fmi2GetDerivatives`, … into `n` NaNs.
+    pub fn read_array(&self, f: ArrayOutFn, n: usize) -> (c_int, Vec<f64>) {
+        let mut values = vec![f64::NAN; n];
+        // SAFETY: `values` holds `n` writable elements.
+        let status = unsafe { f(self.c, values.as_mut_ptr(), n) };
+        (status, values)
+    }
+
+    /// `fmi2SetContinuousStates`.
+    pub fn set_states(&self, x: &[f64]) -> c_int {
+        // SAFETY: `x` holds `x.len()` elements.
+        unsafe { (api().set_continuous_states)(self.c, x.as_ptr(), x.len()) }
+    }
+
+    /// `fmi2GetDirectionalDerivative` of `unknowns` for the seed `seed` on `knowns`.
+    pub fn directional(
+        &self,
+        unknowns: &[ValueReference],
+        knowns: &[ValueReference],
+        seed: &[f64],
+    ) -> (c_int, Vec<f64>) {
+        assert_eq!(knowns.len(), seed.len());
+        let mut out = vec![f64::NAN; unknowns.len()];
+        // SAFETY: each array holds the announced number of elements.
+        let status = unsafe {
+            (api().get_directional_derivative)(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        (status, out)
     }
 
     /// Takes ownership of an instance made with `importer`'s callbacks.
