@@ -704,10 +704,8 @@ impl Fmu {
     pub fn to_continuous_time(&self) -> EventInfo {
         let mut info = EventInfo::default();
         // SAFETY: `c` is live; `info` is a writable fmi2EventInfo.
-        assert_eq!(
-            unsafe { (api().new_discrete_states)(self.c, &mut info) },
-            OK
-        );
+        let status = unsafe { (api().new_discrete_states)(self.c, &mut info) };
+        assert_eq!(status, OK);
         assert_eq!(self.call(api().enter_continuous_time_mode), OK);
         info
     }
