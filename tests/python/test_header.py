@@ -41,8 +41,13 @@ FMI2_FUNCTIONS: tuple[str, ...] = (
     "fmi2DoStep", "fmi2CancelStep",
     "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
     "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+    # model exchange functions (exported by both FMUs; the controller refuses them)
+    "fmi2EnterEventMode", "fmi2NewDiscreteStates", "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep", "fmi2SetTime", "fmi2SetContinuousStates",
+    "fmi2GetEventIndicators", "fmi2GetContinuousStates", "fmi2GetDerivatives",
+    "fmi2GetNominalsOfContinuousStates",
 )
-"""The 34 functions of an FMI 2.0 Co-Simulation FMU (common + co-simulation)."""
+"""The 44 functions of an FMI 2.0 FMU for Model Exchange and Co-Simulation."""
 
 
 @pytest.fixture(scope="module", params=MODELS)
@@ -84,8 +89,8 @@ def exported_symbols(library: Path) -> set[str]:
             if len(fields) == 3 and fields[1] in "TtWi"}
 
 
-def test_the_list_has_the_34_functions():
-    assert len(FMI2_FUNCTIONS) == len(set(FMI2_FUNCTIONS)) == 34
+def test_the_list_has_the_44_functions():
+    assert len(FMI2_FUNCTIONS) == len(set(FMI2_FUNCTIONS)) == 44
 
 
 def test_official_headers_are_shipped_with_fmpy():
