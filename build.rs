@@ -1,4 +1,5 @@
-//! Reads `modelDescription/modelDescription.xml`, checks it and generates the
+//! Reads `modelDescription/modelDescription.xml` (with the workspace's one
+//! model-description reader, crate `fmi_model_description`), checks it and generates the
 //! Rust variable table (`$OUT_DIR/variables.rs`), so that the Rust code and the
 //! XML shipped in the FMU can never disagree.
 //!
@@ -7,141 +8,10 @@
 //! `f64` field per variable whose `Default` is the XML start values, and
 //! accessors by variant. A value reference maps to a [`RealVar`].
 
-use serde::Deserialize;
+use fmi_model_description::{ModelDescription, ScalarVariable, TypeElement as Real};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
-
-#[derive(Deserialize)]
-struct ModelDescription {
-    #[serde(rename = "@fmiVersion")]
-    fmi_version: String,
-    #[serde(rename = "@guid")]
-    guid: String,
-    #[serde(rename = "CoSimulation")]
-    co_simulation: CoSimulation,
-    #[serde(rename = "ModelExchange")]
-    model_exchange: Option<CoSimulation>,
-    #[serde(rename = "UnitDefinitions")]
-    unit_definitions: UnitDefinitions,
-    #[serde(rename = "LogCategories")]
-    log_categories: LogCategories,
-    #[serde(rename = "ModelVariables")]
-    model_variables: ModelVariables,
-    #[serde(rename = "ModelStructure")]
-    model_structure: ModelStructure,
-}
-
-#[derive(Deserialize)]
-struct CoSimulation {
-    #[serde(rename = "@modelIdentifier")]
-    model_identifier: String,
-}
-
-#[derive(Deserialize)]
-struct UnitDefinitions {
-    #[serde(rename = "Unit", default)]
-    units: Vec<Unit>,
-}
-
-#[derive(Deserialize)]
-struct Unit {
-    #[serde(rename = "@name")]
-    name: String,
-    #[serde(rename = "DisplayUnit", default)]
-    display_units: Vec<DisplayUnit>,
-}
-
-#[derive(Deserialize)]
-struct DisplayUnit {
-    #[serde(rename = "@name")]
-    name: String,
-}
-
-#[derive(Deserialize)]
-struct LogCategories {
-    #[serde(rename = "Category", default)]
-    categories: Vec<Category>,
-}
-
-#[derive(Deserialize)]
-struct Category {
-    #[serde(rename = "@name")]
-    name: String,
-}
-
-#[derive(Deserialize)]
-struct ModelVariables {
-    #[serde(rename = "ScalarVariable", default)]
-    variables: Vec<ScalarVariable>,
-}
-
-#[derive(Deserialize)]
-struct ScalarVariable {
-    #[serde(rename = "@name")]
-    name: String,
-    #[serde(rename = "@valueReference")]
-    value_reference: u32,
-    #[serde(rename = "@description")]
-    description: Option<String>,
-    #[serde(rename = "@causality")]
-    causality: String,
-    #[serde(rename = "@variability")]
-    variability: String,
-    #[serde(rename = "@initial")]
-    initial: Option<String>,
-    #[serde(rename = "Real")]
-    real: Option<Real>,
-    #[serde(rename = "Integer")]
-    integer: Option<Integer>,
-    #[serde(rename = "String")]
-    string: Option<StringType>,
-}
-
-#[derive(Deserialize)]
-struct StringType {
-    #[serde(rename = "@start")]
-    start: Option<String>,
-}
-
-#[derive(Deserialize)]
-struct Integer {
-    #[serde(rename = "@start")]
-    start: Option<i32>,
-}
-
-#[derive(Deserialize)]
-struct Real {
-    #[serde(rename = "@unit")]
-    unit: Option<String>,
-    #[serde(rename = "@displayUnit")]
-    display_unit: Option<String>,
-    #[serde(rename = "@start")]
-    start: Option<f64>,
-    /// For a state derivative: the 1-based index of its state.
-    #[serde(rename = "@derivative")]
-    derivative: Option<usize>,
-}
-
-#[derive(Deserialize)]
-struct ModelStructure {
-    #[serde(rename = "Outputs")]
-    outputs: Option<Unknowns>,
-    #[serde(rename = "Derivatives")]
-    derivatives: Option<Unknowns>,
-}
-
-#[derive(Deserialize)]
-struct Unknowns {
-    #[serde(rename = "Unknown", default)]
-    unknowns: Vec<Unknown>,
-}
-
-#[derive(Deserialize)]
-struct Unknown {
-    #[serde(rename = "@index")]
-    index: usize,
-}
 
 /// Names the model specification (the plant issue) makes binding.
 fn required_names() -> Vec<String> {
@@ -251,7 +121,17 @@ fn check_real(
             "variable {} is calculated and must not have a start value",
             v.name
         )),
-        (Some("calculated"), false) | (_, true) => Ok(()),
+        (Some("calculated"), false) => Ok(()),
+        (_, true)
+            if real
+                .start
+                .as_deref()
+                .and_then(|s| s.parse::<f64>().ok())
+                .is_none() =>
+        {
+            Err(format!("the start value of {} is not a number", v.name))
+        }
+        (_, true) => Ok(()),
         (_, false) => Err(format!("variable {} needs a start value", v.name)),
     }
 }
@@ -261,7 +141,10 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         return Err(format!("fmiVersion must be 2.0, found {}", md.fmi_version));
     }
     let package = std::env::var("CARGO_PKG_NAME").map_err(|e| e.to_string())?;
-    for interface in std::iter::once(&md.co_simulation).chain(&md.model_exchange) {
+    if md.co_simulation.is_none() {
+        return Err("the model description has no CoSimulation element".to_string());
+    }
+    for interface in md.co_simulation.iter().chain(&md.model_exchange) {
         if interface.model_identifier != package {
             return Err(format!(
                 "modelIdentifier {} must equal the crate name {package}",
@@ -271,8 +154,8 @@ fn check(md: &ModelDescription) -> Result<(), String> {
     }
     let units: BTreeMap<&str, BTreeSet<&str>> = md
         .unit_definitions
-        .units
         .iter()
+        .flat_map(|u| &u.units)
         .map(|u| {
             (
                 u.name.as_str(),
@@ -295,7 +178,8 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         match (&v.real, &v.integer, &v.string) {
             (Some(real), None, None) => check_real(v, real, &units)?,
             (None, Some(int), None) => {
-                if v.causality != "parameter" || int.start.is_none() {
+                let start = int.start.as_deref().and_then(|s| s.parse::<i32>().ok());
+                if v.causality() != "parameter" || start.is_none() {
                     return Err(format!(
                         "Integer variable {} must be a parameter with a start value",
                         v.name
@@ -303,7 +187,7 @@ fn check(md: &ModelDescription) -> Result<(), String> {
                 }
             }
             (None, None, Some(string)) => {
-                if v.causality != "parameter" || string.start.is_none() {
+                if v.causality() != "parameter" || string.start.is_none() {
                     return Err(format!(
                         "String variable {} must be a parameter with a start value",
                         v.name
@@ -317,7 +201,7 @@ fn check(md: &ModelDescription) -> Result<(), String> {
                 ))
             }
         }
-        match (v.causality.as_str(), v.variability.as_str()) {
+        match (v.causality(), v.variability()) {
             ("parameter", "fixed" | "tunable") | ("input" | "output" | "local", "continuous") => {}
             (c, var) => {
                 return Err(format!(
@@ -326,7 +210,7 @@ fn check(md: &ModelDescription) -> Result<(), String> {
                 ))
             }
         }
-        let initial_ok = match v.causality.as_str() {
+        let initial_ok = match v.causality() {
             "input" => v.initial.is_none(),
             "local" => v.initial.as_deref() == Some("calculated"),
             _ => v.initial.as_deref() == Some("exact"),
@@ -334,7 +218,7 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         if !initial_ok {
             return Err(format!(
                 "variable {}: initial={:?} does not fit causality {} (inputs have none, locals are calculated, the rest exact)",
-                v.name, v.initial, v.causality
+                v.name, v.initial, v.causality()
             ));
         }
     }
@@ -350,11 +234,11 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         .variables
         .iter()
         .enumerate()
-        .filter(|(_, v)| v.causality == "output")
+        .filter(|(_, v)| v.causality() == "output")
         .map(|(i, _)| i + 1)
         .collect();
     let listed: Vec<usize> = md
-        .model_structure
+        .structure()
         .outputs
         .as_ref()
         .map(|o| o.unknowns.iter().map(|u| u.index).collect())
@@ -370,7 +254,12 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         "logStatusFatal",
         "logCalls",
     ] {
-        if !md.log_categories.categories.iter().any(|k| k.name == c) {
+        if !md
+            .log_categories
+            .iter()
+            .flat_map(|l| &l.categories)
+            .any(|k| k.name == c)
+        {
             return Err(format!("log category {c} is missing"));
         }
     }
@@ -396,7 +285,7 @@ fn check_derivatives(md: &ModelDescription) -> Result<(), String> {
             .real
             .as_ref()
             .map_or(true, |r| r.derivative.is_some())
-            || target.variability != "continuous"
+            || target.variability() != "continuous"
         {
             return Err(format!(
                 "{}: the state {} must be a continuous Real that is not a derivative",
@@ -406,13 +295,13 @@ fn check_derivatives(md: &ModelDescription) -> Result<(), String> {
         if !states.insert(state) {
             return Err(format!("state {} has two derivatives", target.name));
         }
-        if v.causality != "local" {
+        if v.causality() != "local" {
             return Err(format!("derivative {} must be a local", v.name));
         }
         listed_ders.push(i + 1);
     }
     let listed: Vec<usize> = md
-        .model_structure
+        .structure()
         .derivatives
         .as_ref()
         .map(|o| o.unknowns.iter().map(|u| u.index).collect())
@@ -433,8 +322,18 @@ fn check_derivatives(md: &ModelDescription) -> Result<(), String> {
 
 fn start(v: &ScalarVariable) -> String {
     match (&v.real, &v.integer) {
-        (Some(r), _) => rust_f64(r.start.unwrap_or(0.0)),
-        (_, Some(i)) => i.start.unwrap_or(0).to_string(),
+        (Some(r), _) => rust_f64(
+            r.start
+                .as_deref()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(0.0),
+        ),
+        (_, Some(i)) => i
+            .start
+            .as_deref()
+            .and_then(|s| s.parse::<i32>().ok())
+            .unwrap_or(0)
+            .to_string(),
         _ => "0".to_string(),
     }
 }
@@ -517,7 +416,7 @@ fn generate_group(out: &mut String, g: &Group) -> std::fmt::Result {
     let tunable: Vec<&str> = g
         .vars
         .iter()
-        .filter(|v| v.variability == "tunable")
+        .filter(|v| v.variability() == "tunable")
         .map(|v| v.name.as_str())
         .collect();
     if tunable.is_empty() {
@@ -738,7 +637,7 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
     let vars = &md.model_variables.variables;
     let pick = |c: &str| {
         vars.iter()
-            .filter(|v| v.causality == c && v.real.is_some())
+            .filter(|v| v.causality() == c && v.real.is_some())
             .collect::<Vec<_>>()
     };
     let derivatives: Vec<&ScalarVariable> = vars
@@ -748,7 +647,7 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
     let states: Vec<&ScalarVariable> = vars
         .iter()
         .filter(|v| {
-            v.causality == "local" && v.real.as_ref().is_some_and(|r| r.derivative.is_none())
+            v.causality() == "local" && v.real.as_ref().is_some_and(|r| r.derivative.is_none())
         })
         .collect();
     let groups = [
@@ -792,13 +691,13 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
     writeln!(
         out,
         "pub const MODEL_IDENTIFIER: &str = {:?};",
-        md.co_simulation.model_identifier
+        md.model_identifier().unwrap_or_default()
     )?;
     writeln!(out, "/// The declared log categories.")?;
     let cats: Vec<String> = md
         .log_categories
-        .categories
         .iter()
+        .flat_map(|l| &l.categories)
         .map(|c| format!("{:?}", c.name))
         .collect();
     writeln!(
@@ -904,8 +803,7 @@ fn main() {
     let result = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))
         .and_then(|text| {
-            quick_xml::de::from_str::<ModelDescription>(&text)
-                .map_err(|e| format!("cannot parse {}: {e}", path.display()))
+            ModelDescription::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
         })
         .and_then(|md| {
             check(&md)?;

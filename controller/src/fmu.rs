@@ -9,46 +9,53 @@
 //! applies the command computed at `t` over `[t + h, t + 2h]`. Before the
 //! first step the outputs are 0.
 
+use crate::variables::{self, vr};
 use amc_rov_control::waypoints::parse_waypoints;
 use amc_rov_control::{
     Command, Controller, ControllerState, Measurement, Mode, References, Settings, STATE_VALUES,
 };
-use fmi_export::{resource_file, Access, Model, StepFailure, VarType, Variable};
+use fmi_export::{resource_file, Model, StepFailure, VarType, Variable};
 use std::path::Path;
 
-/// The model description's GUID.
-pub const GUID: &str = "{3b9d7c21-5e4f-4a8b-9c6d-1f2e3a4b5c6d}";
-/// The model description's `modelIdentifier`.
-pub const MODEL_IDENTIFIER: &str = "amc_rov_pid";
+pub use crate::variables::{GUID, MODEL_IDENTIFIER};
 
-/// The measured inputs (the plant's outputs), value references 1..=12.
-pub const MEASUREMENTS: [&str; 12] = [
-    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+/// The measured inputs (the plant's outputs), in the order of `inputs`.
+pub const MEASUREMENTS: [u32; 12] = [
+    vr::x,
+    vr::y,
+    vr::z,
+    vr::phi,
+    vr::theta,
+    vr::psi,
+    vr::u,
+    vr::v,
+    vr::w,
+    vr::p,
+    vr::q,
+    vr::r,
 ];
-/// The reference inputs, value references 21..=23.
-pub const REFERENCES: [&str; 3] = ["z_ref", "psi_ref", "u_ref"];
-/// The Real outputs and their value references.
-pub const OUTPUTS: [(&str, u32); 7] = [
-    ("u1", 101),
-    ("u2", 102),
-    ("u3", 103),
-    ("psi_d", 111),
-    ("z_d", 112),
-    ("u_d", 113),
-    ("cross_track_error", 114),
+/// The reference inputs, after the measurements in `inputs`.
+pub const REFERENCES: [u32; 3] = [vr::z_ref, vr::psi_ref, vr::u_ref];
+/// The tunable Real parameters, in the order of [`Settings::named`].
+pub const SETTINGS: [u32; 15] = [
+    vr::Kp_z,
+    vr::Ki_z,
+    vr::Kd_z,
+    vr::Kp_psi,
+    vr::Ki_psi,
+    vr::Kd_psi,
+    vr::Kp_u,
+    vr::Ki_u,
+    vr::Kd_u,
+    vr::u_max,
+    vr::cruise_speed,
+    vr::los_lookahead,
+    vr::los_ki,
+    vr::acceptance_radius,
+    vr::station_gain,
 ];
-/// Value reference of the Integer output `waypoint_index`.
-pub const WAYPOINT_INDEX: u32 = 121;
-/// Value reference of the first tunable Real parameter; the 15 of
-/// [`Settings::named`] follow in order.
-pub const FIRST_PARAMETER: u32 = 201;
-/// The fixed Integer parameters and their value references.
-pub const INTEGER_PARAMETERS: [(&str, u32); 2] = [("guidance", 301), ("station_keeping", 302)];
-/// The fixed String parameters and their value references.
-pub const STRING_PARAMETERS: [(&str, u32); 2] = [("waypoints", 401), ("waypoints_file", 402)];
 
 const INPUTS: usize = MEASUREMENTS.len() + REFERENCES.len();
-const SETTINGS: usize = 15;
 
 /// The controller FMU's whole situation (also its FMU-state snapshot).
 #[derive(Clone, Debug, PartialEq)]
@@ -67,18 +74,13 @@ pub struct PidFmu {
 }
 
 /// Index into `inputs` of an input value reference.
-fn input_index(vr: u32) -> Option<usize> {
-    match vr {
-        1..=12 => Some(vr as usize - 1),
-        21..=23 => Some(vr as usize - 21 + MEASUREMENTS.len()),
-        _ => None,
-    }
+fn input_index(r: u32) -> Option<usize> {
+    MEASUREMENTS.iter().chain(&REFERENCES).position(|&m| m == r)
 }
 
 /// Index into [`Settings::named`] of a parameter value reference.
-fn setting_index(vr: u32) -> Option<usize> {
-    let i = vr.checked_sub(FIRST_PARAMETER)? as usize;
-    (i < SETTINGS).then_some(i)
+fn setting_index(r: u32) -> Option<usize> {
+    SETTINGS.iter().position(|&s| s == r)
 }
 
 /// The setting with index `i` of [`Settings::named`].
@@ -103,15 +105,15 @@ fn setting_mut(s: &mut Settings, i: usize) -> Option<&mut f64> {
     })
 }
 
-fn output_value(c: &Command, vr: u32) -> Option<f64> {
-    Some(match vr {
-        101 => c.u[0],
-        102 => c.u[1],
-        103 => c.u[2],
-        111 => c.psi_d,
-        112 => c.z_d,
-        113 => c.u_d,
-        114 => c.cross_track_error,
+fn output_value(c: &Command, r: u32) -> Option<f64> {
+    Some(match r {
+        vr::u1 => c.u[0],
+        vr::u2 => c.u[1],
+        vr::u3 => c.u[2],
+        vr::psi_d => c.psi_d,
+        vr::z_d => c.z_d,
+        vr::u_d => c.u_d,
+        vr::cross_track_error => c.cross_track_error,
         _ => return None,
     })
 }
@@ -183,51 +185,24 @@ impl Model for PidFmu {
         }
     }
 
-    fn variable(kind: VarType, vr: u32) -> Option<Variable> {
-        let found = |name: &'static str, access| Some(Variable { name, access });
-        match kind {
-            VarType::Real => {
-                if let Some(i) = input_index(vr) {
-                    let name = MEASUREMENTS.iter().chain(&REFERENCES).nth(i)?;
-                    found(name, Access::Input)
-                } else if let Some(i) = setting_index(vr) {
-                    found(
-                        Settings::default().named().get(i)?.0,
-                        Access::TunableParameter,
-                    )
-                } else {
-                    let (name, _) = OUTPUTS.iter().find(|(_, r)| *r == vr)?;
-                    found(name, Access::CalculatedOutput)
-                }
-            }
-            VarType::Integer if vr == WAYPOINT_INDEX => {
-                found("waypoint_index", Access::CalculatedOutput)
-            }
-            VarType::Integer => {
-                let (name, _) = INTEGER_PARAMETERS.iter().find(|(_, r)| *r == vr)?;
-                found(name, Access::FixedParameter)
-            }
-            VarType::String => {
-                let (name, _) = STRING_PARAMETERS.iter().find(|(_, r)| *r == vr)?;
-                found(name, Access::FixedParameter)
-            }
-        }
+    fn variable(kind: VarType, r: u32) -> Option<Variable> {
+        variables::variable(kind, r)
     }
 
-    fn get_real(&self, vr: u32) -> f64 {
-        if let Some(i) = input_index(vr) {
+    fn get_real(&self, r: u32) -> f64 {
+        if let Some(i) = input_index(r) {
             self.inputs.get(i).copied().unwrap_or(0.0)
-        } else if let Some(i) = setting_index(vr) {
+        } else if let Some(i) = setting_index(r) {
             self.settings.named().get(i).map_or(0.0, |(_, v)| *v)
         } else {
-            output_value(&self.command, vr).unwrap_or(0.0)
+            output_value(&self.command, r).unwrap_or(0.0)
         }
     }
 
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<Vec<String>, String> {
-        if let Some(slot) = input_index(vr).and_then(|i| self.inputs.get_mut(i)) {
+    fn set_real(&mut self, r: u32, value: f64) -> Result<Vec<String>, String> {
+        if let Some(slot) = input_index(r).and_then(|i| self.inputs.get_mut(i)) {
             *slot = value;
-        } else if let Some(i) = setting_index(vr) {
+        } else if let Some(i) = setting_index(r) {
             let mut trial = self.settings;
             if let Some(slot) = setting_mut(&mut trial, i) {
                 *slot = value;
@@ -241,35 +216,35 @@ impl Model for PidFmu {
         Ok(Vec::new())
     }
 
-    fn get_integer(&self, vr: u32) -> i32 {
-        match vr {
-            WAYPOINT_INDEX => i32::try_from(self.command.waypoint_index).unwrap_or(i32::MAX),
-            301 => self.guidance,
-            302 => self.station_keeping,
+    fn get_integer(&self, r: u32) -> i32 {
+        match r {
+            vr::waypoint_index => i32::try_from(self.command.waypoint_index).unwrap_or(i32::MAX),
+            vr::guidance => self.guidance,
+            vr::station_keeping => self.station_keeping,
             _ => 0,
         }
     }
 
-    fn set_integer(&mut self, vr: u32, value: i32) {
-        match vr {
-            301 => self.guidance = value,
-            302 => self.station_keeping = value,
+    fn set_integer(&mut self, r: u32, value: i32) {
+        match r {
+            vr::guidance => self.guidance = value,
+            vr::station_keeping => self.station_keeping = value,
             _ => {}
         }
     }
 
-    fn get_string(&self, vr: u32) -> String {
-        match vr {
-            401 => self.waypoints.clone(),
-            402 => self.waypoints_file.clone(),
+    fn get_string(&self, r: u32) -> String {
+        match r {
+            vr::waypoints => self.waypoints.clone(),
+            vr::waypoints_file => self.waypoints_file.clone(),
             _ => String::new(),
         }
     }
 
-    fn set_string(&mut self, vr: u32, value: &str) {
-        match vr {
-            401 => self.waypoints = value.to_string(),
-            402 => self.waypoints_file = value.to_string(),
+    fn set_string(&mut self, r: u32, value: &str) {
+        match r {
+            vr::waypoints => self.waypoints = value.to_string(),
+            vr::waypoints_file => self.waypoints_file = value.to_string(),
             _ => {}
         }
     }
@@ -381,7 +356,7 @@ impl Model for PidFmu {
     fn decode(bytes: &[u8]) -> Result<PidFmu, String> {
         let mut r = Reader { bytes, at: 0 };
         let mut s = PidFmu::new();
-        for i in 0..SETTINGS {
+        for i in 0..SETTINGS.len() {
             let v = r.real()?;
             if let Some(slot) = setting_mut(&mut s.settings, i) {
                 *slot = v;
@@ -544,5 +519,30 @@ impl Reader<'_> {
         let raw = self.take(n)?;
         String::from_utf8(raw.to_vec())
             .map_err(|_| "the serialized state holds a string that is not UTF-8".to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn the_settings_value_references_follow_the_settings_names() {
+        let named = Settings::default().named();
+        for (r, (name, _)) in SETTINGS.iter().zip(named) {
+            assert_eq!(variables::variable(VarType::Real, *r).unwrap().name, name);
+        }
+    }
+
+    #[test]
+    fn every_input_has_a_slot() {
+        for (i, r) in MEASUREMENTS.iter().chain(&REFERENCES).enumerate() {
+            assert_eq!(input_index(*r), Some(i));
+            assert_eq!(
+                variables::variable(VarType::Real, *r).unwrap().access,
+                fmi_export::Access::Input
+            );
+        }
     }
 }

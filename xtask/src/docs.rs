@@ -212,7 +212,7 @@ fn write_facts(out: &mut String, md: &ModelDescription) -> fmt::Result {
         ("FMI version", md.fmi_version.clone()),
         (
             "Model identifier",
-            md.co_simulation.model_identifier.clone(),
+            md.model_identifier().unwrap_or_default().to_string(),
         ),
         ("GUID", md.guid.clone()),
     ];
@@ -296,7 +296,7 @@ fn write_variable_table(
             "<tr><td><code>{}</code></td><td class=\"num\">{}</td><td>{}</td><td>{}</td>\
              <td>{}</td><td class=\"num\">{}</td><td>{}</td></tr>",
             escape(&v.name),
-            escape(&v.value_reference),
+            escape(&v.value_reference.to_string()),
             escape(v.causality()),
             escape(v.variability()),
             escape(&unit),

@@ -24,6 +24,13 @@ impl TaskError {
     }
 }
 
+/// A message from the model-description reader.
+impl From<String> for TaskError {
+    fn from(message: String) -> Self {
+        TaskError::msg(message)
+    }
+}
+
 impl fmt::Display for TaskError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match &self.source {

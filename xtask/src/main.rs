@@ -200,7 +200,7 @@ fn package_fmu(
         ))
     })?;
     let md = ModelDescription::parse(md_text)?;
-    let id = md.co_simulation.model_identifier.clone();
+    let id = md.model_identifier().unwrap_or_default().to_string();
 
     let lib = lib.unwrap_or_else(|| default_target_dir(root).join(format!("release/lib{id}.so")));
     let lib_bytes = std::fs::read(&lib).map_err(|e| {
