@@ -197,16 +197,13 @@ impl Model for Plant {
     const DIRECTIONAL_DERIVATIVES: bool = true;
 
     fn linearize(&mut self) -> Result<(), String> {
-        match self.linearization() {
-            Some(_) => Ok(()),
-            None => Err("the plant is not initialized".to_string()),
-        }
+        self.linearization().map(|_| ())
     }
 
     fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
-        let lin = self
-            .cached_linearization()
-            .ok_or_else(|| "the plant is not initialized".to_string())?;
+        let lin = self.cached_linearization().ok_or_else(|| {
+            "the partial derivatives were not computed (linearize first)".to_string()
+        })?;
         partial(lin, unknown, known)
     }
 }

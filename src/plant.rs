@@ -519,14 +519,24 @@ impl Plant {
     }
 
     /// Computes (once per point) the Jacobians of the Model Exchange
-    /// right-hand side and the outputs; `None` before initialization.
-    pub fn linearization(&mut self) -> Option<&Linearization> {
+    /// right-hand side and the outputs; before initialization at the
+    /// provisional initial state (`Err` if the parameters are invalid).
+    pub fn linearization(&mut self) -> Result<&Linearization, String> {
         if self.jacobian.is_none() {
-            let v = self.vehicle.as_ref()?;
             let i = &self.snap.inputs;
-            self.jacobian = Some(v.linearize(&self.snap.state, [i.u1, i.u2, i.u3], &self.held(v)));
+            let voltages = [i.u1, i.u2, i.u3];
+            let lin = match &self.vehicle {
+                Some(v) => v.linearize(&self.snap.state, voltages, &self.held(v)),
+                None => {
+                    let (v, x) = self.provisional()?;
+                    v.linearize(&x, voltages, &self.held(&v))
+                }
+            };
+            self.jacobian = Some(lin);
         }
-        self.jacobian.as_ref()
+        self.jacobian
+            .as_ref()
+            .ok_or_else(|| "no Jacobian was computed".to_string())
     }
 
     /// The cached Jacobians, if [`Plant::linearization`] computed them for

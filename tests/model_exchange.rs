@@ -710,3 +710,31 @@ fn the_model_exchange_calling_sequence_is_enforced() {
     fmu.to_continuous_time();
     assert_eq!(fmu.read_array(api().get_derivatives, 16).0, OK);
 }
+
+#[test]
+fn initialization_mode_answers_derivatives_of_the_start_values() {
+    let fmu = Fmu::model_exchange("init mode");
+    assert_eq!(fmu.setup(0.0, None), OK);
+    assert_eq!(fmu.enter(), OK);
+    for (n, v) in [("u", 0.3), ("theta", 0.1), ("u1", 8.0), ("current_e", 0.1)] {
+        assert_eq!(fmu.set_named(n, v), OK);
+    }
+    let (_, unknowns) = all_unknowns();
+    let before: Vec<Vec<f64>> = ["u", "quat_y", "u1"]
+        .iter()
+        .map(|k| jacobian_column(&fmu, &unknowns, vr(k)))
+        .collect();
+    let (_, dx_before) = fmu.read_array(api().get_derivatives, 16);
+    assert_eq!(fmu.exit(), OK);
+    let after: Vec<Vec<f64>> = ["u", "quat_y", "u1"]
+        .iter()
+        .map(|k| jacobian_column(&fmu, &unknowns, vr(k)))
+        .collect();
+    let (_, dx_after) = fmu.read_array(api().get_derivatives, 16);
+    assert_eq!(before, after, "the provisional point is the initial point");
+    assert_eq!(dx_before, dx_after);
+    assert!(
+        dx_after[7] != 0.0,
+        "der(u) with u = 0.3 and 8 V on thruster 1"
+    );
+}
