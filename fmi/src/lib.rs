@@ -8,7 +8,7 @@
 //!   get and set them, initialize, step, and save/restore its state — in
 //!   safe Rust, with no C types;
 //! - [`export_fmi2!`]: expands, in the model's `cdylib`, to every
-//!   `#[no_mangle] extern "C" fn fmi2…` of the common and Co-Simulation API,
+//!   `#[no_mangle] extern "C" fn fmi2…` of the common, Co-Simulation and Model Exchange API,
 //!   each a one-line forward to the generic functions of [`fmi2::ffi`];
 //! - [`fmi2::ffi`]: the generic C-facing functions (the only `unsafe` code: NULL
 //!   checks, pointer-to-slice conversion, `catch_unwind` so no panic crosses
