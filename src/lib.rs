@@ -16,7 +16,6 @@
 //!   the workspace's shared FMI 2.0 layer (crate `fmi/`, the only `unsafe`
 //!   code: the state machine, logging and pointer checks live there).
 
-pub mod coefficients;
 pub mod parameter_file;
 pub mod physics;
 pub mod plant;

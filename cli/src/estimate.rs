@@ -1,9 +1,9 @@
 //! `rov estimate`.
 
-use amc_rov_iv::coefficients::estimate::{
+use amc_rov_coefficients::estimate::{
     estimate, parameters_markdown, update_model_description, StabilityMargins,
 };
-use amc_rov_iv::coefficients::vehicle::VehicleDescription;
+use amc_rov_coefficients::vehicle::VehicleDescription;
 use std::path::PathBuf;
 
 /// Arguments of `rov estimate`.

@@ -1,6 +1,6 @@
 //! `rov identify`: added mass and damping from pool-test logs by least
 //! squares on the integrated equations of motion (see
-//! `amc_rov_iv::coefficients::identify` and docs/identification.md).
+//! `amc_rov_coefficients::identify` and docs/identification.md).
 //!
 //! A log is a CSV file with a header row. Columns: `time` \[s\] and `test`
 //! (`surge`, `heave`, `yaw`, `roll_decay`, `pitch_decay`) always; then any
@@ -21,7 +21,7 @@
 //! column a run does not use, refused in one it uses. Lines starting with
 //! `#` are comments. The voltages of a row are those held until the next row.
 
-use amc_rov_iv::coefficients::identify::{
+use amc_rov_coefficients::identify::{
     identify, parameter_file, report, Channel, Options, Run, TestKind,
 };
 use amc_rov_iv::variables::Parameters;

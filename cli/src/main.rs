@@ -2,7 +2,7 @@
 //!
 //! - `rov estimate FILE [--out params.toml] [--update-model-description]`:
 //!   every model parameter from a vehicle description (see
-//!   `amc_rov_iv::coefficients::vehicle`), printed as a table with the
+//!   `amc_rov_coefficients::vehicle`), printed as a table with the
 //!   contributions of the components; optionally written as a parameter file
 //!   for the FMU's `parameter_file`, or into the model description's start
 //!   values and `docs/parameters.md`.

@@ -1,8 +1,8 @@
 //! `rov sensitivity`.
 
-use amc_rov_iv::coefficients::estimate::estimate;
-use amc_rov_iv::coefficients::sensitivity::{report, sensitivity};
-use amc_rov_iv::coefficients::vehicle::VehicleDescription;
+use amc_rov_coefficients::estimate::estimate;
+use amc_rov_coefficients::sensitivity::{report, sensitivity};
+use amc_rov_coefficients::vehicle::VehicleDescription;
 use std::path::PathBuf;
 
 /// Arguments of `rov sensitivity`.

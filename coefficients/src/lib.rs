@@ -2,6 +2,10 @@
 //! analytical first estimate from the vehicle's geometry, identification
 //! from pool tests, and how much each coefficient group matters.
 //!
+//! A crate of its own beside the plant (`amc_rov_iv`), whose physics and
+//! parameter types it uses: the `rov` command and the tests link it, the
+//! FMU's shared library does not.
+//!
 //! - [`vehicle`]: the vehicle description file (components, thrusters, water).
 //! - [`estimate`]: every model parameter from a description, with the
 //!   contributions of each component; writes parameter files and keeps the
@@ -11,7 +15,7 @@
 //!   coefficient group changed by ±20 %, and the report `docs/coefficients.md`.
 //!
 //! Parameter files (read by the FMU's `parameter_file`, see
-//! [`crate::parameter_file`]) are TOML with one table `\[parameters\]`:
+//! [`amc_rov_iv::parameter_file`]) are TOML with one table `\[parameters\]`:
 //! `X_uu = { value = -26.1, unit = "kg/m" }`.
 
 pub mod estimate;
@@ -19,7 +23,7 @@ pub mod identify;
 pub mod sensitivity;
 pub mod vehicle;
 
-use crate::variables::Param;
+use amc_rov_iv::variables::Param;
 use std::fmt::Write as _;
 
 /// A parameter file: a header comment (each line prefixed with `# `), then

@@ -5,8 +5,8 @@
 
 use super::estimate::{contribution_summary, format_significant, Estimate, StabilityMargins};
 use super::vehicle::VehicleDescription;
-use crate::physics::vehicle::{HeldInputs, ParameterError, StateVector, Vehicle};
-use crate::variables::{OutputValues, Param, Parameters};
+use amc_rov_iv::physics::vehicle::{HeldInputs, ParameterError, StateVector, Vehicle};
+use amc_rov_iv::variables::{OutputValues, Param, Parameters};
 use nalgebra::Vector3;
 use std::fmt::Write as _;
 
@@ -131,13 +131,13 @@ fn settle(v: &Vehicle, held: &HeldInputs, seconds: f64) -> Result<OutputValues, 
     Ok(v.outputs(&x, held))
 }
 
-fn step_failed(e: &crate::physics::vehicle::StepError) -> ParameterError {
+fn step_failed(e: &amc_rov_iv::physics::vehicle::StepError) -> ParameterError {
     ParameterError {
         name: "simulation",
         value: match e {
-            crate::physics::vehicle::StepError::NonFinite { after } => *after,
-            crate::physics::vehicle::StepError::Substeps(_)
-            | crate::physics::vehicle::StepError::ToleranceNotMet => f64::NAN,
+            amc_rov_iv::physics::vehicle::StepError::NonFinite { after } => *after,
+            amc_rov_iv::physics::vehicle::StepError::Substeps(_)
+            | amc_rov_iv::physics::vehicle::StepError::ToleranceNotMet => f64::NAN,
         },
         rule: "the manoeuvre could not be simulated with this parameter set",
     }

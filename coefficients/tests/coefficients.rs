@@ -1,24 +1,29 @@
-//! The analytical estimator (`coefficients::estimate`) and the documents it
+//! The analytical estimator (`amc_rov_coefficients::estimate`) and the documents it
 //! generates: the FMU's default start values, `docs/parameters.md` and
 //! `docs/coefficients.md` are its output for `resources/amc_rov_iv.toml`,
 //! and its formulas agree with closed forms computed independently here.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use amc_rov_iv::coefficients::estimate::{
+use amc_rov_coefficients::estimate::{
     box_inertia, estimate, lamb_integrals, lamb_rotational_coefficient,
     lamb_translational_coefficient, parameters_markdown, start_value, update_model_description,
     Estimate, StabilityMargins,
 };
-use amc_rov_iv::coefficients::sensitivity::report;
-use amc_rov_iv::coefficients::vehicle::VehicleDescription;
+use amc_rov_coefficients::sensitivity::report;
+use amc_rov_coefficients::vehicle::VehicleDescription;
 use amc_rov_iv::variables::{Param, Parameters};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 const DESCRIPTION: &str = "resources/amc_rov_iv.toml";
 
+/// The workspace root (the parent of this crate's directory): the files
+/// checked here are the plant's.
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 fn amc() -> (VehicleDescription, Estimate) {

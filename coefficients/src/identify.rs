@@ -45,11 +45,11 @@
 //! singular value is the reported condition number, a measure of
 //! collinearity that does not depend on units.
 
-use crate::physics::restoring::restoring_forces;
-use crate::physics::rigid_body::{centre_of_gravity, inertia_about_co};
-use crate::physics::thrusters::Thruster;
-use crate::physics::vehicle::{ParameterError, Vehicle};
-use crate::variables::{Param, Parameters};
+use amc_rov_iv::physics::restoring::restoring_forces;
+use amc_rov_iv::physics::rigid_body::{centre_of_gravity, inertia_about_co};
+use amc_rov_iv::physics::thrusters::Thruster;
+use amc_rov_iv::physics::vehicle::{ParameterError, Vehicle};
+use amc_rov_iv::variables::{Param, Parameters};
 use nalgebra::{DMatrix, DVector, Vector3};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;

@@ -26,8 +26,8 @@
 use super::vehicle::{
     Cuboid, Cylinder, DescriptionError, Ellipsoid, Ends, VehicleDescription, MEASURED_TOLERANCE,
 };
-use crate::physics::vehicle::THRUSTER_PARAMS;
-use crate::variables::{Param, Parameters};
+use amc_rov_iv::physics::vehicle::THRUSTER_PARAMS;
+use amc_rov_iv::variables::{Param, Parameters};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 use std::fmt::Write as _;
@@ -1186,7 +1186,7 @@ pub fn parameters_markdown(estimate: &Estimate, description_path: &str) -> Strin
     );
     let _ = writeln!(
         out,
-        "the FMU's start values are these numbers, and `tests/coefficients.rs` fails if the model"
+        "the FMU's start values are these numbers, and `coefficients/tests/coefficients.rs` fails if the model"
     );
     let _ = writeln!(
         out,
