@@ -82,7 +82,8 @@ clean:
 FORCE:
 
 # Performance report: criterion benches (benches/), our FMU vs numpy vs pythonfmu
-# through fmpy, the accuracy/cost frontier and 10 000 instances; rewrites
+# through fmpy (those two models: tools/bench_models/), the accuracy/cost
+# frontier and 10 000 instances; rewrites
 # docs/performance.md and docs/img/frontier.png (tools/bench.py). pythonfmu is
 # optional: installed into target/bench/pydeps if pip can, skipped otherwise.
 .PHONY: bench

@@ -11,7 +11,7 @@ One run measures everything side by side on this machine and writes
    arithmetic lower bounds it implies on this CPU, and what stands in the way
    (machine-code instruction mix, valgrind/callgrind instruction counts);
 2. our FMU in fmpy's low-level ``FMU2Slave`` loop against the same model in
-   numpy (``bench/numpy_model.py``) and that numpy model exported with
+   numpy (``tools/bench_models/numpy_model.py``) and that numpy model exported with
    pythonfmu (if pythonfmu is importable), in interleaved rounds; the share of
    fmpy's wall time spent inside the FMU; the real-time factor of one hour of
    simulated time through ``fmpy.simulate_fmu``;
@@ -44,7 +44,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-sys.path.insert(0, str(ROOT / "bench"))
+# the numpy model and its pythonfmu wrapper (not the criterion benches/)
+BENCH_MODELS = ROOT / "tools" / "bench_models"
+sys.path.insert(0, str(BENCH_MODELS))
 
 TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 OUT = TARGET / "bench"
@@ -433,7 +435,7 @@ def numpy_loop(params: dict, dt: float, schedule) -> tuple[float, list[float]]:
 
 
 def build_pythonfmu(params: dict) -> tuple[Path | None, str]:
-    """Export bench/numpy_model.py with pythonfmu; (fmu path or None, note)."""
+    """Export tools/bench_models/numpy_model.py with pythonfmu; (fmu path or None, note)."""
     if PYDEPS.exists() and str(PYDEPS) not in sys.path:
         sys.path.append(str(PYDEPS))
     try:
@@ -452,11 +454,11 @@ def build_pythonfmu(params: dict) -> tuple[Path | None, str]:
                         ignore=shutil.ignore_patterns("__pycache__"))
         env = dict(os.environ)
         env["PYTHONPATH"] = os.pathsep.join(
-            [str(ROOT / "bench"), str(ROOT / "python"), str(PYDEPS), env.get("PYTHONPATH", "")])
+            [str(BENCH_MODELS), str(ROOT / "python"), str(PYDEPS), env.get("PYTHONPATH", "")])
         subprocess.run([sys.executable, "-m", "pythonfmu", "build",
-                        "-f", str(ROOT / "bench" / "amc_rov_numpy_fmu.py"),
+                        "-f", str(BENCH_MODELS / "amc_rov_numpy_fmu.py"),
                         "-d", str(dest),
-                        str(ROOT / "bench" / "numpy_model.py"), str(tmp / "params.json"),
+                        str(BENCH_MODELS / "numpy_model.py"), str(tmp / "params.json"),
                         str(tmp / "amc_rov")],
                        cwd=tmp, env=env, check=True, capture_output=True, text=True)
     fmus = list(dest.glob("*.fmu"))
@@ -939,7 +941,7 @@ def write_report(ctx: dict) -> str:
     rows = [("our FMU (Rust)", "fmpy `FMU2Slave`: `setReal`, `doStep`, `getReal`", "fmu"),
             ("our FMU (Rust)", "raw ctypes, preallocated arrays (least Python per step)",
              "raw_ctypes"),
-            ("numpy model (`bench/numpy_model.py`)", "plain Python loop", "numpy"),
+            ("numpy model (`tools/bench_models/numpy_model.py`)", "plain Python loop", "numpy"),
             ("numpy model as a pythonfmu FMU", "fmpy `FMU2Slave`, same loop", "pythonfmu")]
     for label, how, key in rows:
         if key in ps:

@@ -23,7 +23,7 @@ import numpy as np
 try:  # inside the project: python/amc_rov; inside the pythonfmu FMU: resources/amc_rov
     from amc_rov.reference_model import INPUT_NAMES, OUTPUT_NAMES, ReferenceModel
 except ImportError:  # pragma: no cover - only when run from an odd working directory
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
     from amc_rov.reference_model import INPUT_NAMES, OUTPUT_NAMES, ReferenceModel
 
 __all__ = ["NumpyRov", "INPUT_NAMES", "OUTPUT_NAMES"]

@@ -1,4 +1,4 @@
-"""The numpy model (``bench/numpy_model.py``) as a pythonfmu Co-Simulation slave.
+"""The numpy model (``tools/bench_models/numpy_model.py``) as a pythonfmu Co-Simulation slave.
 
 ``tools/bench.py`` builds it with pythonfmu's own exporter (no C compiler:
 pythonfmu ships its prebuilt ``libpythonfmu-export.so``), shipping
