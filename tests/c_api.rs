@@ -409,11 +409,15 @@ fn instantiate_refuses_bad_arguments() {
             &["fmi2Instantiate", "GUID", "NULL"],
         ),
         (
-            "Model Exchange",
+            "no such interface",
             Some(c"inst"),
-            MODEL_EXCHANGE,
+            2,
             Some(good.as_c_str()),
-            &["fmi2Instantiate", "fmuType = 0", "Co-Simulation"],
+            &[
+                "fmi2Instantiate",
+                "fmuType = 2",
+                "neither fmi2ModelExchange",
+            ],
         ),
         (
             "NULL name",

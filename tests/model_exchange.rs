@@ -738,3 +738,29 @@ fn initialization_mode_answers_derivatives_of_the_start_values() {
         "der(u) with u = 0.3 and 8 V on thruster 1"
     );
 }
+
+#[test]
+fn a_seed_and_result_sharing_memory_are_refused() {
+    let fmu = me_instance("overlap", &[]);
+    let unknowns = vrs(&["der(u)", "der(v)"]);
+    let knowns = vrs(&["u", "v"]);
+    let mut buffer = [1.0, 0.0];
+    // SAFETY: all arrays hold 2 elements; the overlap is the case under test.
+    let status = unsafe {
+        (api().get_directional_derivative)(
+            fmu.c,
+            unknowns.as_ptr(),
+            2,
+            knowns.as_ptr(),
+            2,
+            buffer.as_ptr(),
+            buffer.as_mut_ptr(),
+        )
+    };
+    assert_eq!(status, ERROR);
+    assert_eq!(buffer, [1.0, 0.0]);
+    assert!(fmu
+        .importer
+        .error_with(&["dvKnown and dvUnknown overlap"])
+        .is_some());
+}

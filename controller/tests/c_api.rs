@@ -582,3 +582,33 @@ fn a_long_random_call_sequence_never_takes_the_host_down() {
         "too few refusals exercised: {statuses:?}"
     );
 }
+
+#[test]
+fn model_exchange_is_refused_and_its_functions_too() {
+    let importer = Importer::new();
+    let c = importer.instantiate(Some(c"me"), MODEL_EXCHANGE, Some(&guid()), false);
+    assert!(
+        c.is_null(),
+        "the controller has no Model Exchange interface"
+    );
+    assert!(importer
+        .error_with(&[
+            "fmi2Instantiate",
+            "fmi2ModelExchange",
+            "supports only Co-Simulation"
+        ])
+        .is_some());
+    let fmu = Fmu::new("cs");
+    fmu.initialize();
+    assert_eq!(fmu.read_array(api().get_derivatives, 0).0, ERROR);
+    assert!(fmu
+        .importer
+        .error_with(&["fmi2GetDerivatives is a Model Exchange function"])
+        .is_some());
+    let (status, _) = fmu.directional(&[vr("u1")], &[vr("x")], &[1.0]);
+    assert_eq!(status, ERROR);
+    assert!(fmu
+        .importer
+        .error_with(&["providesDirectionalDerivative=\"false\""])
+        .is_some());
+}

@@ -561,9 +561,13 @@ unsafe fn failed_instantiate(d: &mut Decoder) {
         match d.u8() % 6 {
             0 => fmi2Instantiate(name.as_ptr(), 1, wrong_guid.as_ptr(), null(), &cb, 0, 1),
             1 => fmi2Instantiate(name.as_ptr(), 1, null(), null(), &cb, 0, 1),
+            // An even fmuType other than 0 (fmi2ModelExchange, accepted).
             2 => fmi2Instantiate(
                 name.as_ptr(),
-                d.u32() as i32 & !1,
+                match d.u32() as i32 & !1 {
+                    0 => 2,
+                    t => t,
+                },
                 guid.as_ptr(),
                 null(),
                 &cb,
@@ -1151,7 +1155,8 @@ pub unsafe fn execute(data: &[u8]) {
                     }
                 }
             }
-            // Functions that are not provided.
+            // Functions that are not provided, and a directional derivative
+            // whose seed and result share one array (refused).
             17 => {
                 let vr = [d.vr(&known)];
                 let order = [1 as c_int];
@@ -1186,7 +1191,11 @@ pub unsafe fn execute(data: &[u8]) {
                     // SAFETY: valid or NULL pointers (FMU-state handles are only looked up).
                     _ => unsafe { fmi2CancelStep(c) },
                 };
-                assert_eq!(st(s), 3, "an unsupported function did not return fmi2Error");
+                assert_eq!(
+                    st(s),
+                    3,
+                    "an unsupported function (or overlapping arrays) did not return fmi2Error"
+                );
             }
             // Calls with a NULL instance.
             18 => {

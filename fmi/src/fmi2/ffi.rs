@@ -117,6 +117,16 @@ unsafe fn array_mut<'a, T, M: Model>(
     }
 }
 
+/// Whether the arrays `a[..n]` and `b[..m]` share any element (pointer
+/// arithmetic on addresses only; nothing is dereferenced).
+fn overlap<T>(a: *const T, n: usize, b: *const T, m: usize) -> bool {
+    let size = std::mem::size_of::<T>();
+    let (a0, b0) = (a as usize, b as usize);
+    let a1 = a0.saturating_add(n.saturating_mul(size));
+    let b1 = b0.saturating_add(m.saturating_mul(size));
+    n > 0 && m > 0 && !a.is_null() && !b.is_null() && a0 < b1 && b0 < a1
+}
+
 /// A Rust string from a C string; NULL is `None`.
 ///
 /// # Safety
@@ -795,6 +805,11 @@ pub unsafe fn fmi2GetDirectionalDerivative<M: Model>(
     let call = Call::GetDirectionalDerivative;
     let args = || format!("nUnknown={nUnknown}, nKnown={nKnown}");
     let body = |inst: &mut Instance<M>| {
+        // The seed is read while the result is written: the two arrays must
+        // not share memory (a shared and a mutable slice of the same bytes).
+        if overlap(dvKnown, nKnown, dvUnknown.cast_const(), nUnknown) {
+            return inst.refuse(call, "dvKnown and dvUnknown overlap; pass separate arrays");
+        }
         // SAFETY: the importer promises the announced lengths.
         let arrays = unsafe {
             array(inst, call, "vUnknown_ref", vUnknown_ref, nUnknown).and_then(|u| {
