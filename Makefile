@@ -18,8 +18,10 @@ SSP        := dist/rov_closed_loop.ssp
 XTASK      := cargo run --release --quiet -p xtask --
 # Monte-Carlo sweep of surge + turn on a Dask LocalCluster: out/sweep/*.parquet, *.png
 SWEEP_DEMO := PYTHONPATH=python $(PY) -m amc_rov.sweep examples/sweep_demo.toml --out out/sweep
+# Trim + exact linearization through Model Exchange directional derivatives (issue 11)
+LINEARIZE  := PYTHONPATH=python $(PY) -m amc_rov.linearize
 
-.PHONY: all fmu demo sweep-demo scaling test test-rust test-python lint clean
+.PHONY: all fmu demo sweep-demo scaling linearize test test-rust test-python lint clean
 
 all: fmu
 
@@ -58,12 +60,18 @@ demo: fmu $(VENV)/.installed
 	$(PY) examples/manoeuvres.py --fmu $(FMU) --out out
 	PYTHONPATH=python $(PY) examples/missions.py --ssp $(SSP) --out out/missions
 	$(SWEEP_DEMO)
+	$(LINEARIZE) --case surge --out out/linearization/surge
 
 sweep-demo: fmu $(VENV)/.installed
 	$(SWEEP_DEMO)
 
 scaling: fmu $(VENV)/.installed
 	PYTHONPATH=python $(PY) tools/scaling.py --spec examples/sweep_demo.toml --out docs/scaling.md
+
+# docs/linearization.md, docs/img/linearization.png and out/linearization/: surge, hover,
+# turn and the U_lin sweep of the directional-stability claim (needs the rov command)
+linearize: fmu $(ROV) $(VENV)/.installed
+	$(LINEARIZE) --report docs/linearization.md --out out/linearization --rov $(ROV)
 
 test: test-rust test-python
 

@@ -54,6 +54,7 @@ import argparse
 import csv
 import ctypes
 import os
+import re
 import math
 import shutil
 import subprocess
@@ -304,7 +305,7 @@ def _settle(model: MEModel, x: np.ndarray, seconds: float, h: float = 0.01) -> n
 
 
 def trim(model: MEModel, inputs: Mapping[str, float] | None = None, *,
-         heading: float = 0.0, settle: float = 60.0, tol: float = 1e-13,
+         heading: float = 0.0, settle: float = 20.0, tol: float = 1e-13,
          max_iterations: int = 40) -> Trim:
     """Find the trim at ``inputs`` (names of ``INPUT_NAMES``; missing ones are 0).
 
@@ -409,7 +410,7 @@ def _sort(values: np.ndarray, vectors: np.ndarray | None = None):
 
 def linearize(model: MEModel, inputs: Mapping[str, float] | None = None, *,
               name: str = "trim", description: str = "", heading: float = 0.0,
-              settle: float = 60.0) -> Linearization:
+              settle: float = 20.0) -> Linearization:
     """Trim at ``inputs``, then the exact A, B, C, D, eigenvalues and the reduced model."""
     t = trim(model, inputs, heading=heading, settle=settle)
     model.set_inputs(t.inputs)
@@ -477,6 +478,8 @@ class Mode:
 
     eigenvalue: complex
     label: str
+    """the dominant group, joined by the second when that holds >= 25 % ("sway-yaw")."""
+    dominant: str
     share: float
     """fraction of the eigenvector's squared norm in the dominant group (SI units)."""
     participation: dict[str, float]
@@ -522,8 +525,14 @@ def mode_table(lin: Linearization, zero_tol: float = 1e-9) -> list[Mode]:
         for group, members in _GROUPS.items():
             idx = [lin.reduced_states.index(s) for s in members if s in lin.reduced_states]
             part[group] = float(vec[idx].sum()) / total if idx else 0.0
-        label = max(part, key=part.get)
-        modes.append(Mode(eigenvalue=complex(lam), label=label, share=part[label],
+        ranked = sorted(part, key=part.get, reverse=True)
+        label = ranked[0]
+        if lam == 0:
+            label = "heading" if part["yaw"] > 0.5 else label
+        elif part[ranked[1]] >= 0.25:
+            label = f"{ranked[0]}-{ranked[1]}"
+        modes.append(Mode(eigenvalue=complex(lam), label=label, dominant=ranked[0],
+                          share=part[ranked[0]],
                           participation=part))
     return modes
 
@@ -634,13 +643,13 @@ def summary(lin: Linearization) -> str:
         f"  residual max|F| = {t.residual:.2e} after {t.iterations} Newton iterations "
         f"(from {t.settle_residual:.2e} after {t.settle_time:g} s of RK4)",
         f"  eigenvalues of the reduced model ({len(lin.reduced_states)} states):",
-        "    mode        eigenvalue [1/s]           tau [s]   period [s]  zeta",
+        "    mode          eigenvalue [1/s]           tau [s]   period [s]  zeta",
     ]
     for m in mode_table(lin):
         tc = "inf" if math.isinf(m.time_constant) else f"{m.time_constant:.4g}"
         per = "" if math.isnan(m.period) else f"{m.period:.4g}"
-        zeta = "" if math.isnan(m.damping_ratio) else f"{m.damping_ratio:.3f}"
-        lines.append(f"    {m.label:<10}  {m.describe_eigenvalue():<25}  {tc:>8}  {per:>10}  {zeta}")
+        zeta = f"{m.damping_ratio:.3f}" if m.eigenvalue.imag != 0 else ""
+        lines.append(f"    {m.label:<12}  {m.describe_eigenvalue():<25}  {tc:>8}  {per:>10}  {zeta}")
     stable = all(m.eigenvalue.real < 0 or m.eigenvalue == 0 for m in mode_table(lin))
     lines.append("  " + ("stable: every non-zero eigenvalue has a negative real part"
                          if stable else "UNSTABLE: an eigenvalue has a non-negative real part"))
@@ -689,7 +698,7 @@ def stability_checks(surge: Linearization, hover: Linearization) -> dict[str, fl
     for lin, tag in ((surge, "surge"), (hover, "hover")):
         for label, inertia in (("pitch", p["I_y"] - p["M_qdot"]),
                                ("roll", p["I_x"] - p["K_pdot"])):
-            pair = [md for md in mode_table(lin) if md.label == label and md.eigenvalue.imag > 0]
+            pair = [md for md in mode_table(lin) if md.dominant == label and md.eigenvalue.imag > 0]
             if len(pair) != 1:
                 raise LinearizationError(
                     f"expected one oscillatory {label} mode in {tag}, found {len(pair)}")
@@ -732,6 +741,12 @@ def _trim_markdown(lin: Linearization) -> list[str]:
     ]
 
 
+def _spectrum_gap(lin: Linearization) -> float:
+    full = np.sort_complex(lin.eigenvalues)
+    reduced = np.sort_complex(np.concatenate([lin.eigenvalues_r, [0, 0, 0, -2]]))
+    return float(np.max(np.abs(full - reduced)))
+
+
 def _git_commit() -> str:
     try:
         return subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"],
@@ -741,16 +756,16 @@ def _git_commit() -> str:
 
 
 def write_report(lins: Mapping[str, Linearization], path: Path, image: Path,
-                 out_folder: Path) -> str:
+                 out_folder: Path, sweep: list[dict] | None = None) -> str:
     surge, hover, turn = lins["surge"], lins["hover"], lins["turn"]
     chk = stability_checks(surge, hover)
     plot_eigenvalues([surge, hover, turn], image)
     rel_img = Path(os.path.relpath(image, path.parent)).as_posix()
-    full_counts = {k: len(v.eigenvalues) for k, v in lins.items()}
     f = lambda v, d=4: f"{v:.{d}f}"  # noqa: E731
     lam = lambda z: f"{z.real:.4f} ± {abs(z.imag):.4f}i"  # noqa: E731
     sy = chk["sway_yaw_2x2_eigenvalues"]
-    sway_yaw_full = [m for m in mode_table(surge) if m.label in ("sway", "yaw") and m.eigenvalue != 0]
+    sway_yaw_full = [m for m in mode_table(surge)
+                     if m.dominant in ("sway", "yaw") and m.eigenvalue != 0]
     lines = [
         "# Linearization of the AMC ROV-IV at three trims",
         "",
@@ -767,7 +782,7 @@ def write_report(lins: Mapping[str, Linearization], path: Path, image: Path,
         "equations, and without a current neither does the heading), ψ turning at a constant "
         "rate ψ̇ in a turn. The unknowns (quaternion, ν, thrusts, ψ̇) solve "
         "q̇ − ψ̇ Ω q = 0, ν̇ = 0, Ṫ = 0, ψ = 0, with Ω q = ½ [0, 0, 0, 1] ⊗ q the yaw "
-        "generator: 60 s of RK4 (h = 10 ms) on the FMU's Model Exchange derivatives from rest, "
+        "generator: 20 s of RK4 (h = 10 ms) on the FMU's Model Exchange derivatives from rest, "
         "then Newton with the Jacobian from the FMU's directional derivatives.",
         "- **A, B, C, D** (16×16, 16×6, 15×16, 15×6) are `fmi2GetDirectionalDerivative` with a "
         "unit seed per state or input (22 calls), no finite differences. In a turn the state "
@@ -788,8 +803,12 @@ def write_report(lins: Mapping[str, Linearization], path: Path, image: Path,
         "zero in the surge and (u1) turn trims. A controller design that lowers the voltage "
         "needs k_fwd there instead.",
         "",
-        f"Eigenvalue counts: full model {full_counts}; every full spectrum was checked to equal "
-        "the reduced one plus {0, 0, 0, −2} (tests/python/test_linearization.py).",
+        "Each trim below lists the reduced model's eigenvalues (one row per real eigenvalue or "
+        "conjugate pair; the dominant states are those holding the largest share of the "
+        "eigenvector's squared norm, in SI units). Each full 16-state spectrum is these plus "
+        "{0, 0, 0, −2}, to "
+        f"{max(_spectrum_gap(v) for v in lins.values()):.0e} here "
+        "(asserted in tests/python/test_linearization.py).",
         "",
         f"![Eigenvalues of the three trims]({rel_img})",
         "",
@@ -864,6 +883,8 @@ def write_report(lins: Mapping[str, Linearization], path: Path, image: Path,
         f"{f(chk['roll_hover_stiffness_from_eigenvalue'])} |",
         "",
     ]
+    if sweep is not None:
+        lines += _sweep_markdown(sweep, documented_margins())
     lines += _report_notes(chk)
     text = "\n".join(lines) + "\n"
     path.write_text(text)
@@ -889,6 +910,100 @@ def _report_notes(chk: Mapping[str, float]) -> list[str]:
 
 def surge_fmu_name(lin: Linearization) -> str:
     return "dist/amc_rov_iv.fmu"
+
+
+DESCRIPTION = REPO / "resources" / "amc_rov_iv.toml"
+COEFFICIENTS_DOC = REPO / "docs" / "coefficients.md"
+
+
+def documented_margins(path: Path = COEFFICIENTS_DOC) -> dict[float, dict[str, float]]:
+    """The U_lin table of docs/coefficients.md: U_lin -> u0, damping product, Munk, ratios."""
+    rows = {}
+    pattern = re.compile(r"^\| ([0-9.]+) m/s \| ([0-9.]+) m/s \| ([0-9.]+) \| ([0-9.]+) \| "
+                         r"([0-9.]+) \| ([0-9.]+) \|$")
+    for line in path.read_text().splitlines():
+        match = pattern.match(line.strip())
+        if match:
+            v = [float(g) for g in match.groups()]
+            rows[v[0]] = dict(u0=v[1], damping=v[2], munk=v[3], yaw_ratio=v[4], pitch_ratio=v[5])
+    if not rows:
+        raise LinearizationError(
+            f"no U_lin table found in {path}; regenerate it with `rov sensitivity "
+            "resources/amc_rov_iv.toml --out docs/coefficients.md`")
+    return rows
+
+
+def linearization_speed_sweep(fmu: Path, rov: Path, folder: Path,
+                              speeds: Sequence[float]) -> list[dict]:
+    """Straight surge of the vehicle estimated with other linearisation speeds U_lin.
+
+    For each U_lin, resources/amc_rov_iv.toml with that ``linearisation_speed`` goes
+    through ``rov estimate`` into a parameter file, which the FMU loads
+    (``parameter_file``); then the surge trim and its eigenvalues.
+    """
+    if not rov.is_file():
+        raise LinearizationError(
+            f"{rov} does not exist: build it with `cargo build --release -p rov-cli --bin rov` "
+            "(or pass --rov PATH)")
+    folder.mkdir(parents=True, exist_ok=True)
+    text = DESCRIPTION.read_text()
+    key = re.compile(r"^linearisation_speed\s*=.*$", re.M)
+    if len(key.findall(text)) != 1:
+        raise LinearizationError(f"{DESCRIPTION} must set linearisation_speed exactly once")
+    results = []
+    for speed in speeds:
+        description = folder / f"amc_rov_iv_ulin_{speed:g}.toml"
+        description.write_text(key.sub(f"linearisation_speed = {speed!r}", text))
+        parameters = folder / f"parameters_ulin_{speed:g}.toml"
+        run = subprocess.run([str(rov), "estimate", str(description), "--out", str(parameters)],
+                             capture_output=True, text=True)
+        if run.returncode != 0:
+            raise LinearizationError(f"`rov estimate` failed for U_lin = {speed}: {run.stderr}")
+        with MEModel(fmu, {"parameter_file": str(parameters.resolve())}) as model:
+            lin = linearize(model, CASES["surge"][1], name=f"surge, U_lin = {speed:g} m/s",
+                            description=f"surge, U_lin = {speed:g} m/s")
+        p = lin.parameters
+        forces = _mass_matrix(p) @ lin.A_r[3:9, :]
+        modes = [m for m in mode_table(lin) if m.eigenvalue != 0]
+        sway_yaw = [m for m in modes if m.dominant in ("sway", "yaw")]
+        pitch = [m for m in modes if m.dominant == "pitch"]
+        results.append(dict(
+            speed=speed, u0=lin.trim.outputs["u"],
+            damping=forces[1, 4] * forces[5, 8], munk=forces[1, 8] * forces[5, 4],
+            max_real=max(m.eigenvalue.real for m in modes),
+            sway_yaw=[m.eigenvalue for m in sway_yaw],
+            pitch=[m.eigenvalue for m in pitch]))
+    return results
+
+
+def _sweep_markdown(sweep: list[dict], documented: Mapping[float, Mapping[str, float]]) -> list[str]:
+    lines = [
+        "**Yaw: the threshold.** docs/coefficients.md also claims that with the linear damping "
+        "linearised at U_lin = 0.1 m/s the straight course is *unstable* (ratio 0.85 < 1: a tiny "
+        "perturbation grows into a steady turn). The same description with each U_lin of its "
+        "table, through `rov estimate` and the FMU's `parameter_file`, trimmed in straight "
+        "full-voltage surge (the trim exists for every U_lin: symmetric thrust keeps v = p = r = 0 "
+        "exactly, stable or not):",
+        "",
+        "| U_lin | u₀ doc / trim [m/s] | yaw ratio doc / FMU Jacobian | sway–yaw eigenvalues "
+        "[1/s] | largest Re λ [1/s] | pitch pair [1/s] | verdict |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in sweep:
+        d = documented.get(r["speed"], {})
+        ratio = r["damping"] / r["munk"]
+        doc_ratio = d.get("yaw_ratio", math.nan)
+        sy = ", ".join(f"{z.real:+.4f}" + (f" ± {abs(z.imag):.4f}i" if z.imag else "")
+                       for z in sorted(r["sway_yaw"], key=lambda z: -z.real))
+        pitch = ", ".join(f"{z.real:.3f} ± {abs(z.imag):.3f}i" for z in r["pitch"] if z.imag > 0)
+        agree = (doc_ratio < 1) == (r["max_real"] > 0)
+        verdict = ("unstable" if r["max_real"] > 0 else "stable") + (
+            ", as the ratio says" if agree else ", **not what the ratio says**")
+        lines.append(f"| {r['speed']:g} m/s | {d.get('u0', math.nan):.4f} / {r['u0']:.4f} | "
+                     f"{doc_ratio:.2f} / {ratio:.2f} | {sy} | {r['max_real']:+.4f} | {pitch} | "
+                     f"{verdict} |")
+    lines.append("")
+    return lines
 
 
 # --------------------------------------------------------------------------
@@ -923,7 +1038,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="ocean current, NED [m/s]")
     p.add_argument("--heading", type=float, default=0.0,
                    help="trim heading ψ₀ [deg] (with a current: Newton's starting heading)")
-    p.add_argument("--settle", type=float, default=60.0,
+    p.add_argument("--settle", type=float, default=20.0,
                    help="seconds of RK4 from rest before Newton (default: %(default)s)")
     p.add_argument("--set", dest="parameters", type=_parse_assignment, action="append",
                    default=[], metavar="NAME=VALUE", help="a parameter value (repeatable)")
@@ -933,6 +1048,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--report", type=Path, metavar="MARKDOWN",
                    help="linearize the three standard trims and write this report "
                         "(plus one folder per trim under --out)")
+    p.add_argument("--rov", type=Path, default=REPO / "target" / "release" / "rov",
+                   help="the rov command, for the report's U_lin sweep (default: %(default)s)")
     p.add_argument("--image", type=Path, default=REPO / "docs" / "img" / "linearization.png",
                    help="eigenvalue map of the report (default: %(default)s)")
     return p
@@ -957,9 +1074,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                                           heading=math.radians(args.heading), settle=args.settle)
                     write_outputs(lins[key], args.out / key)
                     print(summary(lins[key]))
+                sweep = linearization_speed_sweep(args.fmu, args.rov, args.out / "ulin",
+                                                  sorted(documented_margins()))
                 args.report.parent.mkdir(parents=True, exist_ok=True)
                 args.image.parent.mkdir(parents=True, exist_ok=True)
-                write_report(lins, args.report, args.image, args.out)
+                write_report(lins, args.report, args.image, args.out, sweep)
                 print(f"wrote {args.report}, {args.image} and {args.out}/<trim>/")
                 return 0
             description, inputs = CASES.get(args.case or "hover", ("", {}))

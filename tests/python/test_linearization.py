@@ -281,7 +281,7 @@ def test_default_roll_is_shifted_by_the_product_of_inertia(lins, params):
     p = params
     stiffness = p["z_g"] * p["m"] * p["g"] - p["z_b"] * p["rho"] * p["g"] * p["volume"]
     inertia = p["I_x"] - p["K_pdot"]
-    roll = [m for m in lz.mode_table(lins["hover"]) if m.label == "roll"]
+    roll = [m for m in lz.mode_table(lins["hover"]) if m.dominant == "roll"]
     assert len(roll) == 1
     shift = abs(roll[0].eigenvalue) ** 2 * inertia / stiffness - 1.0
     # I_xz² / ((I_x − K_ṗ)(I_z − N_ṙ)) = 2e-4: the shift is of that order, not zero.
