@@ -573,24 +573,39 @@ def plot_eigenvalues(lins: Sequence[Linearization], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(lins), figsize=(5.2 * len(lins), 4.4), squeeze=False)
+    fig, axes = plt.subplots(1, len(lins), figsize=(5.2 * len(lins), 4.6), squeeze=False)
     for ax, lin in zip(axes[0], lins):
         full = lin.eigenvalues
         ax.scatter(full.real, full.imag, s=70, facecolors="none", edgecolors="0.6",
                    label="full 16-state model")
         ax.scatter(lin.eigenvalues_r.real, lin.eigenvalues_r.imag, s=22, color="C0",
                    label="reduced model (12 states)")
+        labels: dict[complex, list[str]] = {}
         for m in mode_table(lin):
-            ax.annotate(m.label, (m.eigenvalue.real, m.eigenvalue.imag),
-                        textcoords="offset points", xytext=(4, 4), fontsize=7)
+            key = complex(round(m.eigenvalue.real, 6), round(m.eigenvalue.imag, 6))
+            labels.setdefault(key, []).append(m.label)
+        real_keys = sorted(k.real for k in labels if k.imag == 0)
+        for key, names in labels.items():
+            text = " / ".join(names)
+            if key.imag == 0:
+                up = real_keys.index(key.real) % 2 == 0
+                ax.annotate(text, (key.real, 0.0), textcoords="offset points",
+                            xytext=(0, 6 if up else -6), rotation=90, ha="center",
+                            va="bottom" if up else "top", fontsize=7)
+            else:
+                ax.annotate(text, (key.real, key.imag), textcoords="offset points",
+                            xytext=(5, 3), fontsize=7)
+        ax.annotate("radial |q| (full model only)", (-2.0, 0.0), textcoords="offset points",
+                    xytext=(0, -62), ha="center", fontsize=6, color="0.45",
+                    arrowprops=dict(arrowstyle="-", color="0.6", lw=0.5))
         ax.axvline(0.0, color="k", lw=0.6)
         ax.axhline(0.0, color="k", lw=0.6)
-        ax.set_xscale("symlog", linthresh=1.0)
-        ax.set_xlabel("Re λ [1/s] (symlog)")
+        ax.set_xlabel("Re λ [1/s]")
         ax.set_ylabel("Im λ [rad/s]")
         ax.set_title(lin.description or lin.name, fontsize=9)
         ax.grid(True, lw=0.3)
-    axes[0][0].legend(fontsize=7, loc="lower left")
+        ax.set_ylim(-4.0, 4.5)
+    axes[0][0].legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
@@ -749,7 +764,7 @@ def _spectrum_gap(lin: Linearization) -> float:
 
 def _git_commit() -> str:
     try:
-        return subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"],
+        return subprocess.run(["git", "-C", str(REPO), "describe", "--always", "--dirty"],
                               capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"

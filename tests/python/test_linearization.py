@@ -361,3 +361,28 @@ def test_command_line_errors_say_what_to_do(tmp_path, capsys):
                     "--current", "0.1", "0", "0", "--settle", "5",
                     "--out", str(tmp_path / "x")]) == 2
     assert "no steady turn" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------
+# The directional-stability threshold of docs/coefficients.md
+# --------------------------------------------------------------------------
+
+ROV = REPO / "target" / "release" / "rov"
+
+
+def test_the_yaw_ratio_below_one_is_an_unstable_eigenvalue(fmu_path, tmp_path):
+    """U_lin = 0.1 m/s: ratio 0.85 -> one real eigenvalue > 0; 0.25 m/s: ratio 7.10 -> stable."""
+    if not ROV.is_file():
+        pytest.fail(f"{ROV} does not exist: run `make target/release/rov` (make test builds it)",
+                    pytrace=False)
+    documented = lz.documented_margins()
+    sweep = {r["speed"]: r for r in
+             lz.linearization_speed_sweep(fmu_path, ROV, tmp_path, [0.1, 0.25])}
+    for speed, r in sweep.items():
+        ratio = r["damping"] / r["munk"]
+        # The table prints two decimals; the FMU Jacobian's ratio rounds to them.
+        assert abs(ratio - documented[speed]["yaw_ratio"]) <= 0.005, (speed, ratio)
+        assert r["u0"] == pytest.approx(documented[speed]["u0"], abs=5e-5)
+    assert sweep[0.1]["max_real"] > 0.01, "ratio 0.85 < 1 must show a growing sway-yaw mode"
+    assert max(z.real for z in sweep[0.1]["sway_yaw"]) == sweep[0.1]["max_real"]
+    assert sweep[0.25]["max_real"] < -0.5
