@@ -841,7 +841,35 @@ def write_report(lins: Mapping[str, Linearization], path: Path, image: Path,
         "## The stability claims of docs/coefficients.md against the eigenvalues",
         "",
         f"At the surge trim u₀ = {chk['u0']:.5f} m/s (docs/coefficients.md uses the analytic "
-        "0.4002 m/s).",
+        "0.4002 m/s). In short (details below):",
+        "",
+        "| claim in docs/coefficients.md | its number | what the linearization gives | holds |",
+        "|---|---|---|---|",
+        f"| straight surge is directionally stable at U_lin = 0.25 m/s | yaw ratio 7.10 | ratio "
+        f"{chk['yaw_ratio_jacobian']:.2f} from the FMU Jacobian; sway–yaw eigenvalues "
+        f"{', '.join(f'{m.eigenvalue.real:.4f}' for m in sway_yaw_full)} 1/s | "
+        f"{'yes' if all(m.eigenvalue.real < 0 for m in sway_yaw_full) else '**no**'} |",
+    ]
+    if sweep is not None:
+        low = min(sweep, key=lambda r: r["speed"])
+        lines.append(
+            f"| unstable at U_lin = {low['speed']:g} m/s | yaw ratio "
+            f"{documented_margins().get(low['speed'], {}).get('yaw_ratio', math.nan):.2f} | "
+            f"largest eigenvalue {low['max_real']:+.4f} 1/s (doubling time "
+            f"{math.log(2) / low['max_real']:.1f} s) | "
+            f"{'yes' if low['max_real'] > 0 else '**no**'} |" if low["max_real"] > 0 else
+            f"| unstable at U_lin = {low['speed']:g} m/s | yaw ratio < 1 | largest eigenvalue "
+            f"{low['max_real']:+.4f} 1/s | **no** |")
+    lines += [
+        f"| pitch restoring beats the Munk moment in surge | ratio 6.96 | pitch pair "
+        f"{lam(chk['pitch_surge_eigenvalue'])} 1/s, stiffness from it "
+        f"{f(chk['pitch_surge_stiffness_from_eigenvalue'])} N·m/rad (quasi-static "
+        f"{f(chk['restoring_stiffness'] - chk['pitch_munk'])}) | "
+        f"{'yes' if chk['pitch_surge_eigenvalue'].real < 0 else '**no**'} |",
+        f"| roll period | 1.915 s (5° decay), formula {f(chk['roll_formula_period'], 3)} s | "
+        f"damped {f(chk['roll_hover_damped_period'], 3)} s, natural "
+        f"{f(chk['roll_hover_natural_period'], 3)} s (hover) | yes, within "
+        f"{abs(chk['roll_hover_damped_period'] - 1.915) / 1.915 * 100:.1f} % |",
         "",
         "**Yaw (directional stability in surge).** The claim: the sway–yaw damping product "
         "Y_v N_r = 4.2911 beats the destabilising Munk term (m − X_u̇)(X_u̇ − Y_v̇) u₀² = 0.6044, "
