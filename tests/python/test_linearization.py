@@ -53,7 +53,11 @@ EQUILIBRIUM_BOUND = 1e-12
 
 # A weathervaning straight trim in a current (heading found by Newton).
 CURRENT_CASE = {"u1": 12.0, "u2": 12.0, "current_n": -0.1, "current_e": 0.05}
-CASE_INPUTS = {**{k: v[1] for k, v in lz.CASES.items()}, "current": CURRENT_CASE}
+# A turn in a vertical current: still a relative equilibrium (the current is the same in
+# every heading), and the current-rate term −ω × Rᵀv_c is non-zero.
+VERTICAL_CURRENT_TURN = {"u1": 12.0, "u2": 4.0, "current_d": 0.05}
+CASE_INPUTS = {**{k: v[1] for k, v in lz.CASES.items()}, "current": CURRENT_CASE,
+               "turn_down_current": VERTICAL_CURRENT_TURN}
 
 
 @pytest.fixture(scope="module")
@@ -126,7 +130,10 @@ def test_the_trim_is_an_equilibrium_of_the_fmu(model, lins, case):
     assert abs(euler_rates[2] - t.yaw_rate) <= EQUILIBRIUM_BOUND
     assert abs(np.linalg.norm(t.x[3:7]) - 1.0) <= 1e-15
     if case != "current":
+        assert t.yaw_free
         assert abs(lz._wrap(t.outputs["psi"])) <= 1e-14, "heading ψ₀ = 0 was asked for"
+    if case.startswith("turn"):
+        assert t.yaw_rate > 0.5
 
 
 def test_newton_reaches_the_long_run_steady_state(model, lins):
