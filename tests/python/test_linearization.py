@@ -393,3 +393,17 @@ def test_the_yaw_ratio_below_one_is_an_unstable_eigenvalue(fmu_path, tmp_path):
     assert sweep[0.1]["max_real"] > 0.01, "ratio 0.85 < 1 must show a growing sway-yaw mode"
     assert max(z.real for z in sweep[0.1]["sway_yaw"]) == sweep[0.1]["max_real"]
     assert sweep[0.25]["max_real"] < -0.5
+
+
+def test_thrusters_without_lag_leave_the_reduced_model(fmu_path, lins):
+    """t_tau = 0: the lag state is frozen (Ṫ = 0, a zero eigenvalue); the reduction drops it."""
+    with lz.MEModel(fmu_path, {"t1_tau": 0.0, "t2_tau": 0.0}) as m:
+        lin = lz.linearize(m, lz.CASES["turn"][1], settle=20.0)
+    assert lin.reduced_states == list(lz.REDUCED_STATES[:9]) + ["T3"]
+    full = np.sort_complex(lin.eigenvalues)
+    reduced = np.sort_complex(np.concatenate([lin.eigenvalues_r, [0, 0, 0, -2, 0, 0]]))
+    assert np.max(np.abs(full - reduced)) <= 1e-12
+    # The steady turn does not depend on the lag; the thrust now acts through B directly.
+    assert abs(lin.trim.yaw_rate - lins["turn"].trim.yaw_rate) <= 1e-12
+    assert np.max(np.abs(lin.B_r[3:9, 1])) > 0.01, "u2 = 4 V is inside the limits"
+    assert np.all(lin.B_r[3:9, 0] == 0.0), "u1 = 12 V is at its limit: slope 0"
