@@ -90,10 +90,14 @@ def test_command_line_validate_finds_no_problems(fmu_path):
     assert "No problems found." in proc.stdout
 
 
-def test_model_description_declares_co_simulation_only(model_description):
+def test_model_description_declares_both_interfaces(model_description):
     md = model_description
     assert md.fmiVersion == "2.0"
-    assert md.modelExchange is None
+    me = md.modelExchange
+    assert me is not None and me.modelIdentifier == "amc_rov_iv"
+    assert me.providesDirectionalDerivative is True
+    assert md.numberOfContinuousStates == 16
+    assert md.numberOfEventIndicators == 0
     cs = md.coSimulation
     assert cs is not None
     assert cs.modelIdentifier == "amc_rov_iv"
