@@ -157,6 +157,10 @@ enum St {
     AtStop,
     Terminated,
     Error,
+    /// Model Exchange: after initialization or `fmi2EnterEventMode`.
+    EventMode,
+    /// Model Exchange: after `fmi2EnterContinuousTimeMode`.
+    ContinuousTimeMode,
 }
 
 const STATES: [St; 5] = [
@@ -175,6 +179,8 @@ impl fmt::Display for St {
             St::StepComplete | St::AtStop => "StepComplete",
             St::Terminated => "Terminated",
             St::Error => "Error",
+            St::EventMode => "EventMode",
+            St::ContinuousTimeMode => "ContinuousTimeMode",
         })
     }
 }
@@ -226,6 +232,9 @@ fn usable(fmu: &Fmu, st: St) -> bool {
         St::StepComplete => run_ok(fmu),
         St::AtStop => outputs_finite(fmu) && fmu.terminate() == OK && restart_ok(fmu),
         St::Terminated | St::Error => outputs_finite(fmu) && restart_ok(fmu),
+        St::EventMode | St::ContinuousTimeMode => {
+            panic!("{st} is a Model Exchange state (see usable_me)")
+        }
     }
 }
 
@@ -280,6 +289,9 @@ fn bring(fmu: &Fmu, st: St) {
                 "the instance did not enter the Error state: {:#?}",
                 fmu.importer.entries()
             );
+        }
+        St::EventMode | St::ContinuousTimeMode => {
+            panic!("{st} is a Model Exchange state (see bring_me)")
         }
     }
 }
@@ -337,7 +349,7 @@ fn allowed_in(name: &str) -> &'static [St] {
 }
 
 /// Calls the function `name` on `c` with arguments that are otherwise
-/// valid; `t` is the FMU's time (for `fmi2DoStep`).
+/// valid; `t` is the FMU's time (for `fmi2DoStep` and `fmi2SetTime`).
 fn benign(name: &str, c: Component, t: f64) -> c_int {
     let a = api();
     let (x, u1) = (vr("x"), vr("u1"));
@@ -351,6 +363,9 @@ fn benign(name: &str, c: Component, t: f64) -> c_int {
     let mut dummy = 0u64;
     let dummy_state = (&mut dummy as *mut u64).cast::<c_void>();
     let mut buf = [0u8; 64];
+    let mut info = EventInfo::default();
+    let mut flag: c_int = 0;
+    let mut states = [0.0f64; NX];
     // SAFETY: `c` is NULL or a live instance; every other pointer is NULL
     // only with a zero count (allowed) or points to a live local holding at
     // least the announced number of elements; `dummy_state` is a state the
@@ -402,6 +417,20 @@ fn benign(name: &str, c: Component, t: f64) -> c_int {
             "fmi2GetIntegerStatus" => (a.get_integer_status)(c, DO_STEP_STATUS, &mut int),
             "fmi2GetBooleanStatus" => (a.get_boolean_status)(c, TERMINATED, &mut int),
             "fmi2GetStringStatus" => (a.get_string_status)(c, PENDING_STATUS, &mut string),
+            "fmi2EnterEventMode" => (a.enter_event_mode)(c),
+            "fmi2NewDiscreteStates" => (a.new_discrete_states)(c, &mut info),
+            "fmi2EnterContinuousTimeMode" => (a.enter_continuous_time_mode)(c),
+            "fmi2CompletedIntegratorStep" => {
+                (a.completed_integrator_step)(c, TRUE, &mut int, &mut flag)
+            }
+            "fmi2SetTime" => (a.set_time)(c, t),
+            "fmi2SetContinuousStates" => (a.set_continuous_states)(c, UNIT_STATE.as_ptr(), NX),
+            "fmi2GetEventIndicators" => (a.get_event_indicators)(c, null_mut(), 0),
+            "fmi2GetContinuousStates" => (a.get_continuous_states)(c, states.as_mut_ptr(), NX),
+            "fmi2GetDerivatives" => (a.get_derivatives)(c, states.as_mut_ptr(), NX),
+            "fmi2GetNominalsOfContinuousStates" => {
+                (a.get_nominals_of_continuous_states)(c, states.as_mut_ptr(), NX)
+            }
             other => panic!("no benign call for {other}"),
         }
     }
@@ -465,6 +494,9 @@ struct Spec<'a> {
     /// Further words the error line must contain (e.g. the key of a bad
     /// parameter file), besides the function's name.
     log_words: Vec<String>,
+    /// Instantiate for Model Exchange (states by [`bring_me`], usability
+    /// by [`usable_me`]) instead of Co-Simulation.
+    model_exchange: bool,
 }
 
 impl<'a> Spec<'a> {
@@ -489,7 +521,14 @@ impl<'a> Spec<'a> {
             fails_instance: false,
             no_logger: false,
             log_words: Vec::new(),
+            model_exchange: false,
         }
+    }
+
+    /// On a Model Exchange instance.
+    fn me(mut self) -> Self {
+        self.model_exchange = true;
+        self
     }
 
     /// The error line must also contain each of `words`.
@@ -588,10 +627,16 @@ impl Suite {
             Importer::new()
         };
         let name = CString::new(format!("abuse:{}", s.class)).expect("name");
-        let c = importer.instantiate(Some(&name), CO_SIMULATION, Some(&guid()), false);
+        let fmu_type = if s.model_exchange {
+            MODEL_EXCHANGE
+        } else {
+            CO_SIMULATION
+        };
+        let c = importer.instantiate(Some(&name), fmu_type, Some(&guid()), false);
         let fmu = Fmu::adopt(c, importer);
         match &s.build {
             Some(b) => b(&fmu),
+            None if s.model_exchange => bring_me(&fmu, s.state),
             None => bring(&fmu, s.state),
         }
         let before = fmu.fingerprint().expect("fingerprint before the call");
@@ -624,16 +669,20 @@ impl Suite {
         } else {
             s.after_ok
         };
-        let usable = Check::from(usable(&fmu, continue_from));
+        let (usable, interface) = if s.model_exchange {
+            (usable_me(&fmu, continue_from), " (Model Exchange)")
+        } else {
+            (usable(&fmu, continue_from), "")
+        };
         self.records.push(Record {
             class: s.class,
-            case: format!("{} in {}", s.name, s.state),
+            case: format!("{} in {}{interface}", s.name, s.state),
             expected: s.expected,
             observed: Outcome::Status(status),
             seconds,
             logged,
             unchanged,
-            usable,
+            usable: Check::from(usable),
         });
     }
 
@@ -658,6 +707,34 @@ impl Suite {
             logged: Check::NotApplicable,
             unchanged,
             usable: Check::from(run_ok(&bystander)),
+        });
+    }
+
+    /// `fmi2Instantiate` for Model Exchange with valid arguments: the
+    /// instance must work as a Model Exchange one ([`usable_me`]).
+    fn instantiate_model_exchange(&mut self, class: &'static str, case: &str) {
+        let importer = Importer::new();
+        let (c, seconds) = self.timed(case, || {
+            importer.instantiate(Some(c"inst"), MODEL_EXCHANGE, Some(&guid()), false)
+        });
+        let (observed, usable) = if c.is_null() {
+            (Outcome::Null, Check::NotApplicable)
+        } else {
+            let fmu = Fmu::adopt(c, importer);
+            (
+                Outcome::Instance,
+                Check::from(usable_me(&fmu, St::Instantiated)),
+            )
+        };
+        self.records.push(Record {
+            class,
+            case: case.to_string(),
+            expected: Outcome::Instance,
+            observed,
+            seconds,
+            logged: Check::NotApplicable,
+            unchanged: Check::NotApplicable,
+            usable,
         });
     }
 
@@ -718,7 +795,7 @@ impl Drop for Suite {
 // ---------------------------------------------------------------------------
 
 fn wrong_state(suite: &mut Suite) {
-    for func in component_functions() {
+    for func in component_functions().filter(|f| !MODEL_EXCHANGE_FUNCTIONS.contains(f)) {
         for st in STATES {
             if allowed_in(func).contains(&st) {
                 continue;
@@ -2261,12 +2338,6 @@ fn instantiate(suite: &mut Suite) {
             CO_SIMULATION,
             Some(upper.as_c_str()),
         ),
-        (
-            "fmuType = 0 (Model Exchange)",
-            Some(c"inst"),
-            MODEL_EXCHANGE,
-            Some(good.as_c_str()),
-        ),
         ("fmuType = 7", Some(c"inst"), 7, Some(good.as_c_str())),
         ("fmuType = -1", Some(c"inst"), -1, Some(good.as_c_str())),
         (
@@ -2297,6 +2368,12 @@ fn instantiate(suite: &mut Suite) {
             |imp| imp.instantiate(name, fmu_type, g, false),
         );
     }
+    // Refused before the FMU offered Model Exchange; now an instance that
+    // works as one.
+    suite.instantiate_model_exchange(
+        CLASS,
+        "fmi2Instantiate: fmuType = 0 (Model Exchange, provided: an instance)",
+    );
     suite.instantiate(
         CLASS,
         "fmi2Instantiate: NULL functions",
@@ -2690,6 +2767,859 @@ impl Spec<'_> {
 }
 
 // ---------------------------------------------------------------------------
+// Model Exchange and directional derivatives
+// ---------------------------------------------------------------------------
+
+/// The number of continuous states (`numberOfContinuousStates`).
+const NX: usize = 16;
+
+/// The continuous states, in the order of the Model Exchange state vector.
+const STATE_NAMES: [&str; NX] = [
+    "x", "y", "z", "quat_w", "quat_x", "quat_y", "quat_z", "u", "v", "w", "p", "q", "r", "T1_lag",
+    "T2_lag", "T3_lag",
+];
+
+/// Index of `quat_w` in the state vector.
+const QUAT_W: usize = 3;
+
+/// A valid state: at the origin, level, at rest, no thrust.
+const UNIT_STATE: [f64; NX] = {
+    let mut x = [0.0; NX];
+    x[QUAT_W] = 1.0;
+    x
+};
+
+/// The states of a Model Exchange instance the suite puts it in.
+const ME_STATES: [St; 6] = [
+    St::Instantiated,
+    St::InitializationMode,
+    St::EventMode,
+    St::ContinuousTimeMode,
+    St::Terminated,
+    St::Error,
+];
+
+/// The Co-Simulation functions among [`ALL_FUNCTIONS`] (those that are
+/// neither common nor Model Exchange).
+const CO_SIMULATION_FUNCTIONS: [&str; 9] = [
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+/// The states in which FMI 2.0.4 (§3.2.3, Model Exchange state table)
+/// allows the common or Model Exchange function `name`, among those the
+/// suite reaches. Written from the standard, not from the FMU's own table.
+fn allowed_in_me(name: &str) -> &'static [St] {
+    use St::*;
+    const GETTERS: &[St] = &[
+        InitializationMode,
+        EventMode,
+        ContinuousTimeMode,
+        Terminated,
+        Error,
+    ];
+    match name {
+        "fmi2SetDebugLogging"
+        | "fmi2Reset"
+        | "fmi2GetFMUstate"
+        | "fmi2SetFMUstate"
+        | "fmi2FreeFMUstate"
+        | "fmi2SerializedFMUstateSize"
+        | "fmi2SerializeFMUstate"
+        | "fmi2DeSerializeFMUstate" => &ME_STATES,
+        "fmi2SetupExperiment" | "fmi2EnterInitializationMode" => &[Instantiated],
+        "fmi2ExitInitializationMode" => &[InitializationMode],
+        "fmi2Terminate" | "fmi2EnterEventMode" | "fmi2SetTime" => &[EventMode, ContinuousTimeMode],
+        "fmi2GetReal"
+        | "fmi2GetInteger"
+        | "fmi2GetBoolean"
+        | "fmi2GetString"
+        | "fmi2GetDirectionalDerivative"
+        | "fmi2GetEventIndicators"
+        | "fmi2GetContinuousStates"
+        | "fmi2GetDerivatives" => GETTERS,
+        // The benign call sets the continuous input u1, which Continuous-Time
+        // Mode allows too.
+        "fmi2SetReal" => &[
+            Instantiated,
+            InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
+        ],
+        "fmi2SetInteger" | "fmi2SetBoolean" | "fmi2SetString" => {
+            &[Instantiated, InitializationMode, EventMode]
+        }
+        "fmi2NewDiscreteStates" | "fmi2EnterContinuousTimeMode" => &[EventMode],
+        "fmi2CompletedIntegratorStep" | "fmi2SetContinuousStates" => &[ContinuousTimeMode],
+        "fmi2GetNominalsOfContinuousStates" => &[
+            Instantiated,
+            EventMode,
+            ContinuousTimeMode,
+            Terminated,
+            Error,
+        ],
+        other => panic!("no Model Exchange state table entry for {other}"),
+    }
+}
+
+/// `fmi2NewDiscreteStates` (no further iteration asked for) and
+/// `fmi2EnterContinuousTimeMode`.
+fn to_continuous_time_ok(fmu: &Fmu) -> bool {
+    let mut info = EventInfo::default();
+    // SAFETY: `c` is live; `info` is a writable fmi2EventInfo.
+    let status = unsafe { (api().new_discrete_states)(fmu.c, &mut info) };
+    status == OK
+        && info.new_discrete_states_needed == FALSE
+        && info.terminate_simulation == FALSE
+        && fmu.call(api().enter_continuous_time_mode) == OK
+}
+
+/// `fmi2CompletedIntegratorStep`, which must ask for neither an event nor
+/// termination.
+fn completed_step_ok(fmu: &Fmu) -> bool {
+    let (mut event, mut terminate) = (-1, -1);
+    // SAFETY: `c` is live; both out-pointers are writable.
+    let status =
+        unsafe { (api().completed_integrator_step)(fmu.c, TRUE, &mut event, &mut terminate) };
+    status == OK && event == FALSE && terminate == FALSE
+}
+
+/// In Continuous-Time Mode: three explicit Euler steps of [`H`] through
+/// `fmi2GetDerivatives` / `fmi2SetTime` / `fmi2SetContinuousStates` at the
+/// normal voltages; the states move, read back bit for bit, and the outputs
+/// are finite.
+fn run_me_ok(fmu: &Fmu) -> bool {
+    let a = api();
+    if fmu.set(&vrs(&INPUTS), &VOLTAGES) != OK {
+        return false;
+    }
+    let (status, x0) = fmu.read_array(a.get_continuous_states, NX);
+    if status != OK || !x0.iter().all(|v| v.is_finite()) {
+        return false;
+    }
+    let mut x = x0.clone();
+    for k in 1..=3 {
+        let (status, dx) = fmu.read_array(a.get_derivatives, NX);
+        if status != OK || !dx.iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        for (xi, di) in x.iter_mut().zip(&dx) {
+            *xi += H * di;
+        }
+        // SAFETY: `c` is live.
+        if unsafe { (a.set_time)(fmu.c, f64::from(k) * H) } != OK
+            || fmu.set_states(&x) != OK
+            || !completed_step_ok(fmu)
+        {
+            return false;
+        }
+    }
+    let (status, back) = fmu.read_array(a.get_continuous_states, NX);
+    status == OK
+        && back.iter().zip(&x).all(|(b, v)| b.to_bits() == v.to_bits())
+        && x != x0
+        && outputs_finite(fmu)
+}
+
+/// Whether the Model Exchange instance, in state `st`, can go on as an
+/// importer would (from `Terminated` or `Error` after `fmi2Reset`).
+fn usable_me(fmu: &Fmu, st: St) -> bool {
+    let from_event_mode = || to_continuous_time_ok(fmu) && run_me_ok(fmu);
+    match st {
+        St::Instantiated => initialize_ok(fmu) && from_event_mode(),
+        St::InitializationMode => fmu.exit() == OK && from_event_mode(),
+        St::EventMode => from_event_mode(),
+        St::ContinuousTimeMode => run_me_ok(fmu),
+        St::Terminated | St::Error => {
+            outputs_finite(fmu) && fmu.reset() == OK && initialize_ok(fmu) && from_event_mode()
+        }
+        St::StepComplete | St::AtStop => panic!("{st} is a Co-Simulation state (see usable)"),
+    }
+}
+
+/// Brings a fresh Model Exchange instance into `st`. Continuous-Time Mode
+/// after ten Euler steps at the normal voltages (so the state is not the
+/// initial one); `Error` by restoring a state of this instance whose
+/// calling-sequence word says `Error` (checksum recomputed): an ME instance
+/// of this FMU enters `Error` only that way or through a caught panic.
+fn bring_me(fmu: &Fmu, st: St) {
+    let a = api();
+    match st {
+        St::Instantiated => {}
+        St::InitializationMode => {
+            assert_eq!(fmu.setup(0.0, None), OK);
+            assert_eq!(fmu.enter(), OK);
+        }
+        St::EventMode => fmu.initialize(),
+        St::ContinuousTimeMode => {
+            fmu.initialize();
+            fmu.to_continuous_time();
+            assert_eq!(fmu.set(&vrs(&INPUTS), &VOLTAGES), OK);
+            for k in 1..=10 {
+                let (_, mut x) = fmu.read_array(a.get_continuous_states, NX);
+                let (status, dx) = fmu.read_array(a.get_derivatives, NX);
+                assert_eq!(status, OK, "fmi2GetDerivatives, Euler step {k}");
+                for (xi, di) in x.iter_mut().zip(&dx) {
+                    *xi += H * di;
+                }
+                // SAFETY: `c` is live.
+                assert_eq!(unsafe { (a.set_time)(fmu.c, f64::from(k) * H) }, OK);
+                assert_eq!(fmu.set_states(&x), OK, "Euler step {k}");
+            }
+        }
+        St::Terminated => {
+            bring_me(fmu, St::ContinuousTimeMode);
+            assert_eq!(fmu.call(a.enter_event_mode), OK);
+            assert_eq!(fmu.terminate(), OK);
+        }
+        St::Error => {
+            bring_me(fmu, St::ContinuousTimeMode);
+            let mut bytes = fmu.fingerprint().expect("serialized state");
+            bytes[16..20].copy_from_slice(&7u32.to_le_bytes());
+            let mut state: FmuState = null_mut();
+            assert_eq!(fmu.deserialize(&recrc(bytes), &mut state), OK);
+            assert_eq!(fmu.set_state(state), OK, "restoring the Error state");
+            fmu.importer.clear();
+            assert_eq!(fmu.call(a.enter_event_mode), ERROR);
+            assert!(
+                fmu.importer
+                    .error_with(&["fmi2EnterEventMode", "state Error"])
+                    .is_some(),
+                "the instance did not enter the Error state: {:#?}",
+                fmu.importer.entries()
+            );
+        }
+        St::StepComplete | St::AtStop => panic!("{st} is a Co-Simulation state (see bring)"),
+    }
+}
+
+/// The instance's continuous states (it must answer).
+fn states_of(fmu: &Fmu) -> Vec<f64> {
+    let (status, x) = fmu.read_array(api().get_continuous_states, NX);
+    assert_eq!(status, OK, "fmi2GetContinuousStates");
+    x
+}
+
+/// A status that no FMI function returns: reported by the calls below
+/// when the FMU refused a call but wrote into the caller's output array
+/// (the case then fails as a wrong status).
+const WROTE_ON_REFUSAL: c_int = 99;
+
+/// `status`, or [`WROTE_ON_REFUSAL`] if a refused call changed `out` from
+/// the sentinel it was filled with.
+fn untouched_on_refusal(status: c_int, out: &[f64], sentinel: f64) -> c_int {
+    if status != OK && out.iter().any(|v| v.to_bits() != sentinel.to_bits()) {
+        WROTE_ON_REFUSAL
+    } else {
+        status
+    }
+}
+
+/// Sentinel the output arrays are filled with before a refused call.
+const SENTINEL: f64 = -12345.678;
+
+fn me_wrong_state(suite: &mut Suite) {
+    for func in component_functions().filter(|f| !CO_SIMULATION_FUNCTIONS.contains(f)) {
+        for st in ME_STATES {
+            if allowed_in_me(func).contains(&st) {
+                continue;
+            }
+            suite.run(
+                Spec::new(
+                    "Model Exchange: call in the wrong state",
+                    func,
+                    func,
+                    st,
+                    S_ERROR,
+                    move |f| benign(func, f.c, 0.5),
+                )
+                .me(),
+            );
+        }
+    }
+}
+
+fn wrong_interface(suite: &mut Suite) {
+    // The refusal names both interfaces.
+    let words = ["Model Exchange", "Co-Simulation"];
+    for func in MODEL_EXCHANGE_FUNCTIONS {
+        for st in STATES {
+            suite.run(
+                Spec::new(
+                    "Model Exchange function on a Co-Simulation instance",
+                    func,
+                    func,
+                    st,
+                    S_ERROR,
+                    move |f| benign(func, f.c, 0.5),
+                )
+                .logging(&words),
+            );
+        }
+    }
+    for func in CO_SIMULATION_FUNCTIONS {
+        for st in ME_STATES {
+            suite.run(
+                Spec::new(
+                    "Co-Simulation function on a Model Exchange instance",
+                    func,
+                    func,
+                    st,
+                    S_ERROR,
+                    move |f| benign(func, f.c, 0.0),
+                )
+                .logging(&words)
+                .me(),
+            );
+        }
+    }
+    // FMU states do not cross interfaces.
+    const CLASS: &str = "FMU state of the other interface";
+    let cs_bytes = good_state_bytes();
+    let me_bytes = {
+        let donor = Fmu::model_exchange("donor");
+        bring_me(&donor, St::ContinuousTimeMode);
+        donor.fingerprint().expect("serialized state")
+    };
+    let slot = Cell::new(null_mut::<c_void>());
+    for (me, bytes, st, what) in [
+        (
+            true,
+            &cs_bytes,
+            St::ContinuousTimeMode,
+            "a Co-Simulation state (StepComplete) into a Model Exchange instance",
+        ),
+        (
+            false,
+            &me_bytes,
+            St::StepComplete,
+            "a Model Exchange state (ContinuousTimeMode) into a Co-Simulation instance",
+        ),
+    ] {
+        let slot = &slot;
+        let spec = Spec::new(
+            CLASS,
+            "fmi2SetFMUstate",
+            format!("fmi2SetFMUstate of {what}"),
+            st,
+            S_ERROR,
+            move |f| f.set_state(slot.get()),
+        )
+        .build(move |f| {
+            if me {
+                bring_me(f, st);
+            } else {
+                bring(f, st);
+            }
+            let mut s = null_mut();
+            assert_eq!(f.deserialize(bytes, &mut s), OK, "deserializing {what}");
+            slot.set(s);
+        })
+        .logging(&["instance"]);
+        suite.run(if me { spec.me() } else { spec });
+    }
+}
+
+fn me_null_arrays(suite: &mut Suite) {
+    const CLASS: &str = "Model Exchange: NULL array with n > 0";
+    let a = api();
+    type ArrayCase = (&'static str, &'static str, St, Call<'static>);
+    // Every call passes NULL for an array whose count is > 0; the non-NULL
+    // pointers point to live locals holding the announced elements.
+    let mut cases: Vec<ArrayCase> = Vec::new();
+    for (func, f) in [
+        ("fmi2GetContinuousStates", a.get_continuous_states),
+        ("fmi2GetDerivatives", a.get_derivatives),
+        (
+            "fmi2GetNominalsOfContinuousStates",
+            a.get_nominals_of_continuous_states,
+        ),
+    ] {
+        for st in [St::EventMode, St::ContinuousTimeMode] {
+            cases.push((
+                func,
+                "array = NULL, nx = 16",
+                st,
+                // SAFETY: see above.
+                Box::new(move |fmu: &Fmu| unsafe { f(fmu.c, null_mut(), NX) }),
+            ));
+        }
+    }
+    cases.push((
+        "fmi2SetContinuousStates",
+        "x = NULL, nx = 16",
+        St::ContinuousTimeMode,
+        // SAFETY: see above.
+        Box::new(move |fmu: &Fmu| unsafe { (a.set_continuous_states)(fmu.c, null(), NX) }),
+    ));
+    cases.push((
+        "fmi2NewDiscreteStates",
+        "eventInfo = NULL",
+        St::EventMode,
+        // SAFETY: see above.
+        Box::new(move |fmu: &Fmu| unsafe { (a.new_discrete_states)(fmu.c, null_mut()) }),
+    ));
+    cases.push((
+        "fmi2CompletedIntegratorStep",
+        "enterEventMode = NULL",
+        St::ContinuousTimeMode,
+        Box::new(move |fmu: &Fmu| {
+            let mut t = 0;
+            // SAFETY: see above.
+            unsafe { (a.completed_integrator_step)(fmu.c, TRUE, null_mut(), &mut t) }
+        }),
+    ));
+    cases.push((
+        "fmi2CompletedIntegratorStep",
+        "terminateSimulation = NULL",
+        St::ContinuousTimeMode,
+        Box::new(move |fmu: &Fmu| {
+            let mut e = 0;
+            // SAFETY: see above.
+            unsafe { (a.completed_integrator_step)(fmu.c, TRUE, &mut e, null_mut()) }
+        }),
+    ));
+    for (func, what, st, call) in cases {
+        let mut spec = Spec::new(CLASS, func, format!("{func}: {what}"), st, S_ERROR, |_| 0);
+        spec.call = call;
+        suite.run(spec.me());
+    }
+    // fmi2GetDirectionalDerivative: each of its four arrays NULL alone
+    // (nUnknown = nKnown = 1), on both interfaces.
+    for (me, st) in [(true, St::ContinuousTimeMode), (false, St::StepComplete)] {
+        for which in ["vUnknown_ref", "vKnown_ref", "dvKnown", "dvUnknown"] {
+            let spec = Spec::new(
+                "NULL array with n > 0",
+                "fmi2GetDirectionalDerivative",
+                format!("fmi2GetDirectionalDerivative: {which} = NULL, counts 1"),
+                st,
+                S_ERROR,
+                move |f| {
+                    let (unknown, known, seed) = (vr("der(u)"), vr("u"), 1.0);
+                    let mut out = SENTINEL;
+                    let pick = |name: &str, p: *const u32| if which == name { null() } else { p };
+                    let out_ptr = if which == "dvUnknown" {
+                        null_mut()
+                    } else {
+                        &mut out as *mut f64
+                    };
+                    let seed_ptr = if which == "dvKnown" {
+                        null()
+                    } else {
+                        &seed as *const f64
+                    };
+                    // SAFETY: each non-NULL pointer points to one live element.
+                    let status = unsafe {
+                        (a.get_directional_derivative)(
+                            f.c,
+                            pick("vUnknown_ref", &unknown),
+                            1,
+                            pick("vKnown_ref", &known),
+                            1,
+                            seed_ptr,
+                            out_ptr,
+                        )
+                    };
+                    untouched_on_refusal(status, &[out], SENTINEL)
+                },
+            )
+            .logging(&[which]);
+            suite.run(if me { spec.me() } else { spec });
+        }
+    }
+}
+
+fn me_wrong_nx(suite: &mut Suite) {
+    const CLASS: &str = "Model Exchange: wrong nx";
+    let a = api();
+    for n in [0, 1, 15, 17, 64] {
+        suite.run(
+            Spec::new(
+                CLASS,
+                "fmi2SetContinuousStates",
+                format!("fmi2SetContinuousStates(nx = {n})"),
+                St::ContinuousTimeMode,
+                S_ERROR,
+                move |f| {
+                    let mut x = states_of(f);
+                    x.resize(64, 0.0);
+                    // SAFETY: `x` holds 64 ≥ n elements.
+                    unsafe { (a.set_continuous_states)(f.c, x.as_ptr(), n) }
+                },
+            )
+            .logging(&["numberOfContinuousStates"])
+            .me(),
+        );
+        for (func, g) in [
+            ("fmi2GetContinuousStates", a.get_continuous_states),
+            ("fmi2GetDerivatives", a.get_derivatives),
+            (
+                "fmi2GetNominalsOfContinuousStates",
+                a.get_nominals_of_continuous_states,
+            ),
+        ] {
+            suite.run(
+                Spec::new(
+                    CLASS,
+                    func,
+                    format!("{func}(nx = {n}) (the array must stay untouched)"),
+                    St::ContinuousTimeMode,
+                    S_ERROR,
+                    move |f| {
+                        let mut out = [SENTINEL; 64];
+                        // SAFETY: `out` holds 64 ≥ n writable elements.
+                        let status = unsafe { g(f.c, out.as_mut_ptr(), n) };
+                        untouched_on_refusal(status, &out, SENTINEL)
+                    },
+                )
+                .logging(&["numberOfContinuousStates"])
+                .me(),
+            );
+        }
+    }
+    for n in [1, 16] {
+        suite.run(
+            Spec::new(
+                CLASS,
+                "fmi2GetEventIndicators",
+                format!("fmi2GetEventIndicators(ni = {n}) (the model has none)"),
+                St::ContinuousTimeMode,
+                S_ERROR,
+                move |f| {
+                    let mut out = [SENTINEL; 16];
+                    // SAFETY: `out` holds 16 ≥ n writable elements.
+                    let status = unsafe { (a.get_event_indicators)(f.c, out.as_mut_ptr(), n) };
+                    untouched_on_refusal(status, &out, SENTINEL)
+                },
+            )
+            .logging(&["numberOfEventIndicators"])
+            .me(),
+        );
+    }
+}
+
+fn me_non_finite(suite: &mut Suite) {
+    const CLASS: &str = "Model Exchange: NaN / ±Inf state or time";
+    for i in [0, QUAT_W, QUAT_W + 3, 7, 12, 15] {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            suite.run(
+                Spec::new(
+                    CLASS,
+                    "fmi2SetContinuousStates",
+                    format!("fmi2SetContinuousStates({} = {bad})", STATE_NAMES[i]),
+                    St::ContinuousTimeMode,
+                    S_ERROR,
+                    move |f| {
+                        let mut x = states_of(f);
+                        x[i] = bad;
+                        f.set_states(&x)
+                    },
+                )
+                .logging(&[format!("x[{i}]").as_str()])
+                .me(),
+            );
+        }
+    }
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for st in [St::EventMode, St::ContinuousTimeMode] {
+            suite.run(
+                Spec::new(
+                    CLASS,
+                    "fmi2SetTime",
+                    format!("fmi2SetTime({bad})"),
+                    st,
+                    S_ERROR,
+                    // SAFETY: `c` is live.
+                    move |f| unsafe { (api().set_time)(f.c, bad) },
+                )
+                .me(),
+            );
+        }
+    }
+    // A state at which the right-hand side overflows (quadratic damping of
+    // u = 1e200): the derivatives are refused, not returned as ±Inf.
+    let saved = Cell::new(Vec::new());
+    let saved = &saved;
+    suite.run(
+        Spec::new(
+            CLASS,
+            "fmi2GetDerivatives",
+            "fmi2GetDerivatives at u = 1e200 (overflowing damping; the array must stay untouched)",
+            St::ContinuousTimeMode,
+            S_ERROR,
+            |f| {
+                let mut out = [SENTINEL; NX];
+                // SAFETY: `out` holds NX writable elements.
+                let status = unsafe { (api().get_derivatives)(f.c, out.as_mut_ptr(), NX) };
+                untouched_on_refusal(status, &out, SENTINEL)
+            },
+        )
+        .build(move |f| {
+            bring_me(f, St::ContinuousTimeMode);
+            let x = states_of(f);
+            let mut huge = x.clone();
+            huge[7] = 1e200;
+            assert_eq!(f.set_states(&huge), OK, "u = 1e200 is finite");
+            saved.set(x);
+        })
+        .fixup(move |f| {
+            let x = saved.take();
+            assert_eq!(f.set_states(&x), OK, "back to the normal state");
+        })
+        .logging(&["not finite"])
+        .me(),
+    );
+}
+
+fn me_quaternion(suite: &mut Suite) {
+    const CLASS: &str = "Model Exchange: zero or tiny quaternion";
+    for (what, q, expected) in [
+        ("zero quaternion", [0.0, 0.0, 0.0, 0.0], S_ERROR),
+        ("negative zeros", [-0.0, -0.0, -0.0, -0.0], S_ERROR),
+        ("|q| = 1e-4", [1e-4, 0.0, 0.0, 0.0], S_ERROR),
+        ("|q| = 1e-3 (the limit)", [0.0, 0.0, 1e-3, 0.0], S_ERROR),
+        ("denormal |q| = 1e-320", [0.0, 1e-320, 0.0, 0.0], S_ERROR),
+        ("|q| = 2 (accepted: normalized)", [2.0, 0.0, 0.0, 0.0], S_OK),
+        (
+            "q = -1 (accepted: the same attitude)",
+            [-1.0, 0.0, 0.0, 0.0],
+            S_OK,
+        ),
+        ("|q| = 0.01 (accepted)", [0.006, 0.0, 0.0, -0.008], S_OK),
+    ] {
+        let spec = Spec::new(
+            CLASS,
+            "fmi2SetContinuousStates",
+            format!("fmi2SetContinuousStates({what})"),
+            St::ContinuousTimeMode,
+            expected,
+            move |f| {
+                let mut x = states_of(f);
+                x[QUAT_W..QUAT_W + 4].copy_from_slice(&q);
+                let status = f.set_states(&x);
+                // An accepted quaternion is stored as given (the model
+                // normalizes where it uses it, not in the state).
+                if status == OK && states_of(f)[QUAT_W..QUAT_W + 4] != q {
+                    WROTE_ON_REFUSAL
+                } else {
+                    status
+                }
+            },
+        )
+        .me();
+        suite.run(if expected == S_ERROR {
+            spec.logging(&["quaternion"])
+        } else {
+            spec
+        });
+    }
+}
+
+/// `fmi2GetDirectionalDerivative` of `unknowns` for a seed of ones on
+/// `knowns`, into a sentinel-filled array that a refusal must leave as it is.
+fn directional_untouched(f: &Fmu, unknowns: &[u32], knowns: &[u32], seed: &[f64]) -> c_int {
+    let mut out = vec![SENTINEL; unknowns.len()];
+    // SAFETY: each array holds the announced number of elements.
+    let status = unsafe {
+        (api().get_directional_derivative)(
+            f.c,
+            unknowns.as_ptr(),
+            unknowns.len(),
+            knowns.as_ptr(),
+            knowns.len(),
+            seed.as_ptr(),
+            out.as_mut_ptr(),
+        )
+    };
+    untouched_on_refusal(status, &out, SENTINEL)
+}
+
+/// The interfaces and states the directional-derivative cases run in.
+const DIRECTIONAL_AT: [(bool, St); 3] = [
+    (true, St::EventMode),
+    (true, St::ContinuousTimeMode),
+    (false, St::StepComplete),
+];
+
+fn directional_value_references(suite: &mut Suite) {
+    const CLASS: &str = "fmi2GetDirectionalDerivative: unknown or ill-typed value reference";
+    let (good_unknown, good_known) = (vr("der(u)"), vr("u"));
+    // (what, unknowns, knowns)
+    let cases: Vec<(String, Vec<u32>, Vec<u32>)> = vec![
+        ("unknown 9999".into(), vec![9999], vec![good_known]),
+        ("unknown u32::MAX".into(), vec![u32::MAX], vec![good_known]),
+        ("unknown 0".into(), vec![0], vec![good_known]),
+        (
+            "unknown m (parameter)".into(),
+            vec![vr("m")],
+            vec![good_known],
+        ),
+        (
+            "unknown u1 (input)".into(),
+            vec![vr("u1")],
+            vec![good_known],
+        ),
+        (
+            "unknown quat_w (a state, not a derivative or output)".into(),
+            vec![vr("quat_w")],
+            vec![good_known],
+        ),
+        (
+            "unknown solver (Integer)".into(),
+            vec![var("solver").vr],
+            vec![good_known],
+        ),
+        (
+            "unknown parameter_file (String)".into(),
+            vec![var("parameter_file").vr],
+            vec![good_known],
+        ),
+        (
+            "unknowns [der(u), 9999] (nothing written)".into(),
+            vec![good_unknown, 9999],
+            vec![good_known],
+        ),
+        ("known 9999".into(), vec![good_unknown], vec![9999]),
+        ("known u32::MAX".into(), vec![good_unknown], vec![u32::MAX]),
+        (
+            "known phi (an output, not a state)".into(),
+            vec![good_unknown],
+            vec![vr("phi")],
+        ),
+        (
+            "known X_u (parameter)".into(),
+            vec![good_unknown],
+            vec![vr("X_u")],
+        ),
+        (
+            "known der(x) (a derivative)".into(),
+            vec![good_unknown],
+            vec![vr("der(x)")],
+        ),
+        (
+            "known solver (Integer)".into(),
+            vec![good_unknown],
+            vec![var("solver").vr],
+        ),
+        (
+            "known parameter_file (String)".into(),
+            vec![good_unknown],
+            vec![var("parameter_file").vr],
+        ),
+        (
+            "knowns [u, 9999] (nothing written)".into(),
+            vec![good_unknown, good_unknown],
+            vec![good_known, 9999],
+        ),
+    ];
+    for (me, st) in DIRECTIONAL_AT {
+        for (what, unknowns, knowns) in &cases {
+            let seed = vec![1.0; knowns.len()];
+            let spec = Spec::new(
+                CLASS,
+                "fmi2GetDirectionalDerivative",
+                format!("fmi2GetDirectionalDerivative: {what}"),
+                st,
+                S_ERROR,
+                move |f| directional_untouched(f, unknowns, knowns, &seed),
+            )
+            .logging(&["value reference"]);
+            suite.run(if me { spec.me() } else { spec });
+        }
+    }
+}
+
+fn directional_seeds(suite: &mut Suite) {
+    const CLASS: &str = "fmi2GetDirectionalDerivative: NaN / ±Inf seed";
+    let unknowns = [vr("der(u)"), vr("der(r)"), vr("psi")];
+    let knowns = [vr("u"), vr("r"), vr("u1")];
+    for (me, st) in DIRECTIONAL_AT {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for (what, seed) in [
+                ("one known", vec![bad]),
+                ("the second of three knowns", vec![1.0, bad, 0.5]),
+            ] {
+                let n = seed.len();
+                let spec = Spec::new(
+                    CLASS,
+                    "fmi2GetDirectionalDerivative",
+                    format!("fmi2GetDirectionalDerivative: seed {bad} on {what}"),
+                    st,
+                    S_ERROR,
+                    move |f| directional_untouched(f, &unknowns, &knowns[..n], &seed),
+                )
+                .logging(&["dvKnown"]);
+                suite.run(if me { spec.me() } else { spec });
+            }
+        }
+    }
+}
+
+fn me_accepted(suite: &mut Suite) {
+    const CLASS: &str = "Model Exchange: borderline calls (accepted)";
+    let a = api();
+    suite.run(
+        Spec::new(
+            CLASS,
+            "fmi2GetEventIndicators",
+            "fmi2GetEventIndicators(NULL, ni = 0)",
+            St::ContinuousTimeMode,
+            S_OK,
+            // SAFETY: a count of 0 with NULL is allowed and never read.
+            move |f| unsafe { (a.get_event_indicators)(f.c, null_mut(), 0) },
+        )
+        .me(),
+    );
+    for (me, st) in DIRECTIONAL_AT {
+        let spec = Spec::new(
+            CLASS,
+            "fmi2GetDirectionalDerivative",
+            "fmi2GetDirectionalDerivative(nUnknown = nKnown = 0, arrays NULL)",
+            st,
+            S_OK,
+            // SAFETY: counts of 0 with NULL are allowed and never read.
+            move |f| unsafe {
+                (a.get_directional_derivative)(f.c, null(), 0, null(), 0, null(), null_mut())
+            },
+        );
+        suite.run(if me { spec.me() } else { spec });
+    }
+    for st in [St::EventMode, St::ContinuousTimeMode] {
+        suite.run(
+            Spec::new(
+                CLASS,
+                "fmi2EnterEventMode",
+                "fmi2EnterEventMode",
+                st,
+                S_OK,
+                move |f| f.call(a.enter_event_mode),
+            )
+            .after(St::EventMode)
+            .me(),
+        );
+    }
+    suite.run(
+        Spec::new(
+            CLASS,
+            "fmi2SetTime",
+            "fmi2SetTime(-1e9) (any finite time)",
+            St::ContinuousTimeMode,
+            S_OK,
+            // SAFETY: `c` is live.
+            move |f| unsafe { (a.set_time)(f.c, -1e9) },
+        )
+        .me(),
+    );
+}
+
+// ---------------------------------------------------------------------------
 // The record
 // ---------------------------------------------------------------------------
 
@@ -2776,6 +3706,15 @@ fn abuse_suite() {
     resource_locations(&mut suite);
     status_getters(&mut suite);
     debug_logging(&mut suite);
+    me_wrong_state(&mut suite);
+    wrong_interface(&mut suite);
+    me_null_arrays(&mut suite);
+    me_wrong_nx(&mut suite);
+    me_non_finite(&mut suite);
+    me_quaternion(&mut suite);
+    directional_value_references(&mut suite);
+    directional_seeds(&mut suite);
+    me_accepted(&mut suite);
 
     let records = std::mem::take(&mut suite.records);
     let results = results_json(&records);
