@@ -1,5 +1,7 @@
-//! The hot path (set inputs, step, get outputs, save/restore a state) makes
-//! no heap allocation: counted with a global allocator.
+//! The hot paths make no heap allocation, counted with a global allocator:
+//! Co-Simulation (set inputs, step, get outputs, save/restore a state) and
+//! Model Exchange (set inputs, set the continuous states, get the
+//! derivatives, get outputs, directional derivatives).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 mod common;
@@ -57,4 +59,64 @@ fn stepping_getting_setting_and_state_restore_do_not_allocate() {
         "T2 = {t2}: {values:?}"
     );
     assert!(at(amc_rov_iv::variables::Output::psi) < 0.0, "{values:?}");
+}
+
+#[test]
+fn model_exchange_step_path_does_not_allocate() {
+    let me = Me::new("hot_me", &[]);
+    let inputs = input_vrs();
+    let outputs = output_vrs();
+    let states = state_vrs();
+    let derivatives = derivative_vrs();
+    let mut y = vec![0.0; outputs.len()];
+    let (mut x, mut dx) = ([0.0; NX], [0.0; NX]);
+    let mut column = [0.0; NX];
+    let mut jdx = [0.0; NX];
+    let seed = [1.0; NX];
+    me.states(&mut x);
+    let x_start = x;
+    let h = 0.001;
+
+    let before = allocations();
+    for k in 0..1000 {
+        let t = k as f64 * h;
+        me.set(&inputs, &[12.0 * (5.0 * t).sin(), 8.0, -3.0, 0.1, 0.0, 0.0]);
+        me.set_time(t);
+        me.set_states(&x);
+        me.derivatives(&mut dx);
+        me.get(&outputs, &mut y);
+        // One column of ∂der/∂x (the state k mod 16), and the product of
+        // the whole Jacobian with a seed of ones.
+        me.directional(
+            &derivatives,
+            &states[k % NX..k % NX + 1],
+            &[1.0],
+            &mut column,
+        );
+        me.directional(&derivatives, &states, &seed, &mut jdx);
+        me.completed_step();
+        for i in 0..NX {
+            x[i] += h * dx[i];
+        }
+    }
+    let made = allocations() - before;
+    assert_eq!(
+        made, 0,
+        "{made} heap allocations in 1000 Model Exchange steps"
+    );
+    // The loop integrated something: thruster 2 held at 8 V for 1 s moved
+    // its lag state towards the steady thrust, every value is finite, and
+    // the state moved.
+    assert!(
+        y.iter()
+            .chain(&x)
+            .chain(&dx)
+            .chain(&column)
+            .chain(&jdx)
+            .all(|v| v.is_finite()),
+        "{y:?} {x:?} {dx:?}"
+    );
+    assert_ne!(x, x_start);
+    let t2_lag = states.iter().position(|&s| s == vr("T2_lag")).unwrap();
+    assert!(x[t2_lag] > 0.0, "T2_lag = {}", x[t2_lag]);
 }
