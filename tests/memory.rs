@@ -11,9 +11,16 @@
 //! serialized and deserialized into a third state, which is restored; one
 //! state freed with `fmi2FreeFMUstate`, the others left for
 //! `fmi2FreeInstance`; terminate; free. Then the error paths: wrong GUID,
-//! wrong type, no name (all NULL), refused calls that log, a state freed
+//! wrong type (7), no name (all NULL), refused calls that log, a state freed
 //! twice, foreign and corrupted states, an instance freed in the middle of
 //! initialization and one freed in state `Error` with states still alive.
+//!
+//! Then one Model Exchange life cycle (`me_life_cycle`): instantiate for
+//! ME, initialize, event iteration, Euler steps in Continuous-Time Mode
+//! through `fmi2SetTime`/`fmi2SetContinuousStates`/`fmi2GetDerivatives`/
+//! `fmi2CompletedIntegratorStep`, outputs, nominals, the 16×16 Jacobian by
+//! directional derivatives, FMU states, an event, refused calls that log;
+//! every fourth one is freed in Continuous-Time Mode with states alive.
 //!
 //! Every eighth cycle also sets the String parameter `parameter_file` (a
 //! TOML file written to the temporary directory) and reads it back.
@@ -241,6 +248,279 @@ unsafe fn life_cycle(n: &Names, cb: &fmi2CallbackFunctions, i: usize) -> Result<
     Ok(())
 }
 
+/// The number of continuous states.
+const NX: usize = 16;
+/// The value references of the continuous states, in state-vector order.
+const STATES: [u32; NX] = [
+    1, 2, 3, 500, 501, 502, 503, 7, 8, 9, 10, 11, 12, 504, 505, 506,
+];
+/// The value references of their derivatives `der(...)`.
+const DERIVATIVES: [u32; NX] = [
+    600, 601, 602, 603, 604, 605, 606, 607, 608, 609, 610, 611, 612, 613, 614, 615,
+];
+
+unsafe fn instantiate_me(n: &Names, cb: &fmi2CallbackFunctions, logging_on: bool) -> fmi2Component {
+    // SAFETY: valid strings and callbacks that outlive the instance.
+    unsafe {
+        fmi2Instantiate(
+            n.name.as_ptr(),
+            FMI2_MODEL_EXCHANGE,
+            n.guid.as_ptr(),
+            n.resources.as_ptr(),
+            cb,
+            FMI2_FALSE,
+            c_int::from(logging_on),
+        )
+    }
+}
+
+/// An `fmi2EventInfo` with every field set to what the FMU must overwrite.
+fn event_info() -> fmi2EventInfo {
+    fmi2EventInfo {
+        newDiscreteStatesNeeded: FMI2_TRUE,
+        terminateSimulation: FMI2_TRUE,
+        nominalsOfContinuousStatesChanged: FMI2_TRUE,
+        valuesOfContinuousStatesChanged: FMI2_TRUE,
+        nextEventTimeDefined: FMI2_TRUE,
+        nextEventTime: f64::NAN,
+    }
+}
+
+/// The event iteration (one `fmi2NewDiscreteStates`) and
+/// `fmi2EnterContinuousTimeMode`.
+unsafe fn to_continuous_time(c: fmi2Component) -> Result<(), String> {
+    let mut info = event_info();
+    // SAFETY: `c` is a live instance; `info` is writable.
+    unsafe {
+        ok(fmi2NewDiscreteStates(c, &mut info), "fmi2NewDiscreteStates")?;
+        expect!(
+            info.newDiscreteStatesNeeded == FMI2_FALSE && info.terminateSimulation == FMI2_FALSE,
+            "fmi2NewDiscreteStates asked for another iteration or termination"
+        );
+        ok(
+            fmi2EnterContinuousTimeMode(c),
+            "fmi2EnterContinuousTimeMode",
+        )
+    }
+}
+
+/// One explicit Euler step of `h` from `t` through the Model Exchange
+/// functions, as an importer's integrator makes it.
+unsafe fn euler_step(c: fmi2Component, t: f64, h: f64) -> Result<(), String> {
+    let (mut x, mut dx) = ([0.0; NX], [0.0; NX]);
+    let (mut event, mut terminate) = (FMI2_TRUE, FMI2_TRUE);
+    // SAFETY: `c` is a live instance; every array holds NX elements.
+    unsafe {
+        ok(
+            fmi2GetContinuousStates(c, x.as_mut_ptr(), NX),
+            "fmi2GetContinuousStates",
+        )?;
+        ok(
+            fmi2GetDerivatives(c, dx.as_mut_ptr(), NX),
+            "fmi2GetDerivatives",
+        )?;
+        for (xi, di) in x.iter_mut().zip(&dx) {
+            *xi += h * di;
+        }
+        ok(fmi2SetTime(c, t + h), "fmi2SetTime")?;
+        ok(
+            fmi2SetContinuousStates(c, x.as_ptr(), NX),
+            "fmi2SetContinuousStates",
+        )?;
+        ok(
+            fmi2CompletedIntegratorStep(c, FMI2_TRUE, &mut event, &mut terminate),
+            "fmi2CompletedIntegratorStep",
+        )?;
+    }
+    expect!(
+        event == FMI2_FALSE && terminate == FMI2_FALSE,
+        "fmi2CompletedIntegratorStep asked for an event or termination"
+    );
+    expect!(x.iter().all(|v| v.is_finite()), "non-finite state {x:?}");
+    Ok(())
+}
+
+/// One full Model Exchange life cycle: instantiate, initialize, event
+/// iteration, 10 Euler steps in Continuous-Time Mode, outputs, nominals,
+/// the full 16×16 Jacobian of the derivatives by 16 directional
+/// derivatives and one with all 16 knowns seeded, FMU states (got,
+/// overwritten, serialized, deserialized, restored, one freed explicitly,
+/// the others by `fmi2FreeInstance`), an event in the middle, refused calls
+/// that log (NaN state, wrong `nx`, zero quaternion, unknown value
+/// reference, a Co-Simulation function), terminate, free. Every fourth
+/// cycle instead frees the instance in Continuous-Time Mode with its states
+/// alive.
+unsafe fn me_life_cycle(n: &Names, cb: &fmi2CallbackFunctions, i: usize) -> Result<(), String> {
+    // SAFETY: (whole body) every pointer is valid for the call, and every
+    // FMU state passed was made by this instance.
+    unsafe {
+        let c = instantiate_me(n, cb, i % 16 == 0);
+        expect!(!c.is_null(), "fmi2Instantiate(ModelExchange) returned NULL");
+        if i % 8 == 0 {
+            let file = [n.parameter_file.as_ptr()];
+            ok(
+                fmi2SetString(c, &VR_PARAMETER_FILE, 1, file.as_ptr()),
+                "fmi2SetString",
+            )?;
+        }
+        let mut nominals = [0.0; NX];
+        ok(
+            fmi2GetNominalsOfContinuousStates(c, nominals.as_mut_ptr(), NX),
+            "fmi2GetNominalsOfContinuousStates (Instantiated)",
+        )?;
+        ok(
+            fmi2SetupExperiment(c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0),
+            "fmi2SetupExperiment",
+        )?;
+        ok(
+            fmi2EnterInitializationMode(c),
+            "fmi2EnterInitializationMode",
+        )?;
+        let u = [12.0, 8.0 + (i % 7) as f64, -3.0, 0.1, 0.0, 0.0];
+        ok(
+            fmi2SetReal(c, INPUTS.as_ptr(), INPUTS.len(), u.as_ptr()),
+            "fmi2SetReal",
+        )?;
+        ok(fmi2ExitInitializationMode(c), "fmi2ExitInitializationMode")?;
+        to_continuous_time(c)?;
+        let h = 0.01;
+        let mut t = 0.0;
+        for _ in 0..10 {
+            euler_step(c, t, h)?;
+            t += h;
+        }
+        let mut y = [0.0; 15];
+        ok(
+            fmi2GetReal(c, OUTPUTS.as_ptr(), OUTPUTS.len(), y.as_mut_ptr()),
+            "fmi2GetReal",
+        )?;
+        expect!(y.iter().all(|v| v.is_finite()), "non-finite output {y:?}");
+
+        // The Jacobian of the derivatives, column by column, then all at once.
+        let mut jacobian = [[0.0; NX]; NX];
+        for (k, column) in jacobian.iter_mut().enumerate() {
+            ok(
+                fmi2GetDirectionalDerivative(
+                    c,
+                    DERIVATIVES.as_ptr(),
+                    NX,
+                    &STATES[k],
+                    1,
+                    &1.0,
+                    column.as_mut_ptr(),
+                ),
+                "fmi2GetDirectionalDerivative (one known)",
+            )?;
+        }
+        let mut sum = [0.0; NX];
+        ok(
+            fmi2GetDirectionalDerivative(
+                c,
+                DERIVATIVES.as_ptr(),
+                NX,
+                STATES.as_ptr(),
+                NX,
+                [1.0; NX].as_ptr(),
+                sum.as_mut_ptr(),
+            ),
+            "fmi2GetDirectionalDerivative (16 knowns)",
+        )?;
+        for (r, total) in sum.iter().enumerate() {
+            let by_columns: f64 = jacobian.iter().map(|col| col[r]).sum();
+            let close = (total - by_columns).abs() <= 1e-9 * (1.0 + by_columns.abs());
+            expect!(
+                close,
+                "row {r}: the seeded sum {total} differs from the columns' {by_columns}"
+            );
+        }
+
+        // FMU states, as in the Co-Simulation cycle.
+        let mut s1: fmi2FMUstate = null_mut();
+        let mut s2: fmi2FMUstate = null_mut();
+        ok(fmi2GetFMUstate(c, &mut s1), "fmi2GetFMUstate s1")?;
+        ok(fmi2GetFMUstate(c, &mut s2), "fmi2GetFMUstate s2")?;
+        euler_step(c, t, h)?;
+        t += h;
+        let before = s2;
+        ok(
+            fmi2GetFMUstate(c, &mut s2),
+            "fmi2GetFMUstate overwriting s2",
+        )?;
+        expect!(s2 == before, "overwriting a state made a new one");
+        let mut size = 0usize;
+        ok(
+            fmi2SerializedFMUstateSize(c, s1, &mut size),
+            "fmi2SerializedFMUstateSize",
+        )?;
+        let mut blob = vec![0 as fmi2Byte; size];
+        ok(
+            fmi2SerializeFMUstate(c, s1, blob.as_mut_ptr(), size),
+            "fmi2SerializeFMUstate",
+        )?;
+        let mut s3: fmi2FMUstate = null_mut();
+        ok(
+            fmi2DeSerializeFMUstate(c, blob.as_ptr(), size, &mut s3),
+            "fmi2DeSerializeFMUstate",
+        )?;
+        ok(fmi2SetFMUstate(c, s3), "fmi2SetFMUstate")?;
+        t -= h;
+        euler_step(c, t, h)?;
+        t += h;
+
+        // Refused calls that log.
+        let mut x = [0.0; NX];
+        ok(
+            fmi2GetContinuousStates(c, x.as_mut_ptr(), NX),
+            "fmi2GetContinuousStates",
+        )?;
+        let mut bad = x;
+        bad[7] = f64::NAN;
+        error(
+            fmi2SetContinuousStates(c, bad.as_ptr(), NX),
+            "fmi2SetContinuousStates(NaN)",
+        )?;
+        error(
+            fmi2SetContinuousStates(c, x.as_ptr(), NX - 1),
+            "fmi2SetContinuousStates(nx = 15)",
+        )?;
+        bad = x;
+        bad[3..7].fill(0.0);
+        error(
+            fmi2SetContinuousStates(c, bad.as_ptr(), NX),
+            "fmi2SetContinuousStates(zero quaternion)",
+        )?;
+        let mut out = 0.0;
+        error(
+            fmi2GetDirectionalDerivative(c, &9999, 1, &STATES[0], 1, &1.0, &mut out),
+            "fmi2GetDirectionalDerivative(unknown 9999)",
+        )?;
+        error(
+            fmi2DoStep(c, t, h, FMI2_FALSE),
+            "fmi2DoStep on a Model Exchange instance",
+        )?;
+
+        if i % 4 == 3 {
+            // Freed in Continuous-Time Mode with s2 and s3 alive.
+            fmi2FreeInstance(c);
+            return Ok(());
+        }
+        // An event, then on in continuous time.
+        ok(fmi2EnterEventMode(c), "fmi2EnterEventMode")?;
+        to_continuous_time(c)?;
+        euler_step(c, t, h)?;
+
+        ok(fmi2FreeFMUstate(c, &mut s1), "fmi2FreeFMUstate")?;
+        expect!(
+            s1.is_null(),
+            "fmi2FreeFMUstate did not set the state to NULL"
+        );
+        ok(fmi2EnterEventMode(c), "fmi2EnterEventMode")?;
+        ok(fmi2Terminate(c), "fmi2Terminate")?;
+        fmi2FreeInstance(c);
+    }
+    Ok(())
+}
+
 /// The error paths: NULL instances, refused calls that log, and instances
 /// freed in unusual states.
 unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), String> {
@@ -258,8 +538,8 @@ unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), Strin
             1,
         );
         expect!(c.is_null(), "a wrong GUID was accepted");
-        let c = fmi2Instantiate(n.name.as_ptr(), 0, n.guid.as_ptr(), null(), cb, 0, 1);
-        expect!(c.is_null(), "Model Exchange was accepted");
+        let c = fmi2Instantiate(n.name.as_ptr(), 7, n.guid.as_ptr(), null(), cb, 0, 1);
+        expect!(c.is_null(), "fmuType = 7 was accepted");
         let c = fmi2Instantiate(
             null(),
             FMI2_CO_SIMULATION,
@@ -524,7 +804,11 @@ fn main() -> ExitCode {
     let mut rss_warm = None;
     for i in 0..cycles {
         // SAFETY: the functions are called as the FMI 2.0 standard says.
-        let result = unsafe { life_cycle(&names, &cb, i).and_then(|()| error_paths(&names, &cb)) };
+        let result = unsafe {
+            life_cycle(&names, &cb, i)
+                .and_then(|()| me_life_cycle(&names, &cb, i))
+                .and_then(|()| error_paths(&names, &cb))
+        };
         if let Err(why) = result {
             eprintln!("cycle {i}: {why}");
             return ExitCode::FAILURE;
@@ -547,7 +831,7 @@ fn main() -> ExitCode {
     let elapsed = start.elapsed();
     let logged: Vec<usize> = LOGGED.iter().map(|n| n.load(Ordering::Relaxed)).collect();
     println!(
-        "{cycles} cycles (life cycle + error paths) in {:.2} s, {:.1} us/cycle; messages logged by status [OK, Warning, Discard, Error, Fatal, Pending]: {logged:?}",
+        "{cycles} cycles (Co-Simulation life cycle + Model Exchange life cycle + error paths) in {:.2} s, {:.1} us/cycle; messages logged by status [OK, Warning, Discard, Error, Fatal, Pending]: {logged:?}",
         elapsed.as_secs_f64(),
         elapsed.as_secs_f64() * 1e6 / cycles.max(1) as f64
     );

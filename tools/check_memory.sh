@@ -7,8 +7,12 @@
 #   - under valgrind: 10 000 instantiate/free pairs and MEMORY_VALGRIND_CYCLES
 #     full life cycles (1 000; about 25 ms each under valgrind), each with
 #     FMU states got, overwritten, serialized, deserialized, restored, one
-#     freed by fmi2FreeFMUstate and the others by fmi2FreeInstance, plus the
-#     error paths (instances freed mid-initialization and in state Error
+#     freed by fmi2FreeFMUstate and the others by fmi2FreeInstance; each
+#     cycle also runs one Model Exchange life cycle (event iteration, Euler
+#     steps through fmi2SetContinuousStates/fmi2GetDerivatives, the 16x16
+#     Jacobian by directional derivatives, FMU states, refused calls, every
+#     fourth instance freed in Continuous-Time Mode with live states), plus
+#     the error paths (instances freed mid-initialization and in state Error
 #     with live states);
 #   - a self-test: one instance leaked on purpose must be reported as
 #     definitely lost, or the check itself is broken.
