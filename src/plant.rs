@@ -453,12 +453,14 @@ impl Plant {
 
     /// Sets the continuous states (Model Exchange, [`StateVector`] order;
     /// finite values). Refused, with nothing changed, for a quaternion whose
-    /// norm is too small to normalize.
+    /// norm is too small to normalize, or too large to compute (overflow).
     pub fn set_continuous_states(&mut self, x: &StateVector) -> Result<(), String> {
         let norm = x.fixed_rows::<4>(QUAT).norm();
-        if norm.is_nan() || norm <= MIN_QUATERNION_NORM {
+        // A norm that overflows (components of 1e155 and more) cannot
+        // normalize the quaternion either: q/|q| would be 0.
+        if !norm.is_finite() || norm <= MIN_QUATERNION_NORM {
             return Err(format!(
-                "the quaternion states (quat_w, quat_x, quat_y, quat_z) = ({}, {}, {}, {}) have norm {norm}, below {MIN_QUATERNION_NORM}: no attitude can be computed from them",
+                "the quaternion states (quat_w, quat_x, quat_y, quat_z) = ({}, {}, {}, {}) have norm {norm}, not a finite number above {MIN_QUATERNION_NORM}: no attitude can be computed from them",
                 x[QUAT],
                 x[QUAT + 1],
                 x[QUAT + 2],

@@ -3386,6 +3386,16 @@ fn me_quaternion(suite: &mut Suite) {
         ("|q| = 1e-4", [1e-4, 0.0, 0.0, 0.0], S_ERROR),
         ("|q| = 1e-3 (the limit)", [0.0, 0.0, 1e-3, 0.0], S_ERROR),
         ("denormal |q| = 1e-320", [0.0, 1e-320, 0.0, 0.0], S_ERROR),
+        (
+            "|q|² overflows (quat_x = -1e300)",
+            [1.0, -1e300, 0.0, 0.0],
+            S_ERROR,
+        ),
+        (
+            "|q|² overflows (all 1e160)",
+            [1e160, 1e160, 1e160, 1e160],
+            S_ERROR,
+        ),
         ("|q| = 2 (accepted: normalized)", [2.0, 0.0, 0.0, 0.0], S_OK),
         (
             "q = -1 (accepted: the same attitude)",

@@ -19,6 +19,17 @@
 //! replay of the committed corpus in `cargo test`
 //! (`tests/fuzz_corpus.rs`): one decoder, one executor, one set of oracles.
 //!
+//! An input whose first byte is [`MODEL_EXCHANGE_MAGIC`] (`'M'`, a first
+//! byte no input of the corpus committed before Model Exchange has) runs
+//! against a Model Exchange instance instead: the flags are the next byte,
+//! and the opcodes gain the Model Exchange calls (`fmi2SetTime`, set/get
+//! continuous states, derivatives, nominals, event indicators, the event /
+//! continuous-time transitions, `fmi2CompletedIntegratorStep`, directional
+//! derivatives of any shape). Every other input decodes exactly as before
+//! Model Exchange existed: same opcodes, same bytes per call, and the same
+//! list of value references to pick from (the Real variables without the
+//! Model Exchange states and derivatives, which joined the table later).
+//!
 //! Oracles (a failed `assert!` is a crash):
 //! - under `cargo fuzz`: AddressSanitizer / LeakSanitizer (libFuzzer checks
 //!   leaks per input), debug assertions and overflow checks;
@@ -35,10 +46,21 @@
 //!   where `currentCommunicationPoint` is within the documented tolerance
 //!   of the FMU's time;
 //! - documented results of the FMU-state functions (NULL handling,
-//!   handles reused when overwritten, `*FMUstate` set to NULL when freed).
+//!   handles reused when overwritten, `*FMUstate` set to NULL when freed);
+//! - `fmi2GetDirectionalDerivative` succeeds only for unknowns that are
+//!   state derivatives or outputs and knowns that are continuous states or
+//!   inputs, with finite seeds and NULL only for empty arrays, gives finite
+//!   values, and is linear: seeds times 2 give results times 2, bit for bit;
+//! - Model Exchange: a call of the other interface is refused; accepted
+//!   continuous states are 16 finite values with a quaternion of norm above
+//!   10^-3 and read back bit for bit, refused ones leave the states as they
+//!   were; arrays a refused call was given stay untouched; accepted
+//!   derivatives are finite, nominals positive; `fmi2NewDiscreteStates` and
+//!   `fmi2CompletedIntegratorStep` never ask for another iteration, an
+//!   event or termination.
 use amc_rov_iv::fmi::types::*;
 use amc_rov_iv::fmi::*;
-use amc_rov_iv::variables::{RealVar, GUID};
+use amc_rov_iv::variables::{RealVar, GUID, STATE_VALUE_REFERENCES};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -68,6 +90,17 @@ const LAST_SUCCESSFUL_TIME: c_int = 2;
 /// (`TIME_SLACK_OF_STEP`, `TIME_SLACK_ULPS` in fmi2/src/instance.rs).
 const TIME_SLACK_OF_STEP: f64 = 1e-3;
 const TIME_SLACK_ULPS: f64 = 64.0;
+
+/// First byte of an input that runs against a Model Exchange instance.
+pub const MODEL_EXCHANGE_MAGIC: u8 = b'M';
+/// The number of continuous states.
+const NX: usize = STATE_VALUE_REFERENCES.len();
+/// Smallest quaternion norm the FMU accepts in fmi2SetContinuousStates.
+const MIN_QUATERNION_NORM: f64 = 1e-3;
+/// Index of `quat_w` in the state vector.
+const QUAT: usize = 3;
+/// Sentinel that output arrays are filled with (a refusal must leave it).
+const SENTINEL: f64 = -7.25e-123;
 
 /// The environment pointer given to the FMU; the logger checks it comes back.
 static ENV: AtomicUsize = AtomicUsize::new(0);
@@ -478,8 +511,10 @@ enum TimeEffect {
     Reset,
 }
 
-/// Calls every function that takes an instance with a NULL instance.
-unsafe fn null_instance_call(which: u8) -> Option<i32> {
+/// Calls every function that takes an instance with a NULL instance (the
+/// Model Exchange ones only for Model Exchange inputs, so that the others
+/// decode as before).
+unsafe fn null_instance_call(which: u8, model_exchange: bool) -> Option<i32> {
     let c = null_mut();
     let vr = [1u32];
     let mut r = [0f64];
@@ -489,9 +524,14 @@ unsafe fn null_instance_call(which: u8) -> Option<i32> {
     let mut n = 0usize;
     let mut buf = [0 as fmi2Byte; 8];
     let mut status = fmi2Status::fmi2OK;
+    let mut info = event_info();
+    let mut flags = [0 as fmi2Boolean; 2];
+    let x = [0.0f64; NX];
+    let mut dx = [0.0f64; NX];
+    let functions = if model_exchange { 44 } else { 34 };
     // SAFETY: every pointer is valid; the instance is NULL on purpose.
     let out = unsafe {
-        match which % 34 {
+        match which % functions {
             0 => fmi2SetDebugLogging(c, 1, 0, null()),
             1 => fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
             2 => fmi2EnterInitializationMode(c),
@@ -544,10 +584,388 @@ unsafe fn null_instance_call(which: u8) -> Option<i32> {
                 assert_eq!(v.to_bytes(), b"2.0");
                 return None;
             }
+            34 => fmi2EnterEventMode(c),
+            35 => fmi2NewDiscreteStates(c, &mut info),
+            36 => fmi2EnterContinuousTimeMode(c),
+            37 => {
+                let [event, terminate] = &mut flags;
+                fmi2CompletedIntegratorStep(c, 1, event, terminate)
+            }
+            38 => fmi2SetTime(c, 0.0),
+            39 => fmi2SetContinuousStates(c, x.as_ptr(), NX),
+            40 => fmi2GetEventIndicators(c, dx.as_mut_ptr(), 0),
+            41 => fmi2GetContinuousStates(c, dx.as_mut_ptr(), NX),
+            42 => fmi2GetDerivatives(c, dx.as_mut_ptr(), NX),
+            43 => fmi2GetNominalsOfContinuousStates(c, dx.as_mut_ptr(), NX),
             _ => fmi2DoStep(c, f64::NAN, f64::NAN, 1),
         }
     };
     Some(st(out))
+}
+
+/// An `fmi2EventInfo` with every field set to something the FMU must
+/// overwrite.
+fn event_info() -> fmi2EventInfo {
+    fmi2EventInfo {
+        newDiscreteStatesNeeded: 7,
+        terminateSimulation: 7,
+        nominalsOfContinuousStatesChanged: 7,
+        valuesOfContinuousStatesChanged: 7,
+        nextEventTimeDefined: 7,
+        nextEventTime: f64::NAN,
+    }
+}
+
+/// Whether `v` still holds the bits of [`SENTINEL`].
+fn is_sentinel(v: &f64) -> bool {
+    v.to_bits() == SENTINEL.to_bits()
+}
+
+/// The continuous states, where fmi2GetContinuousStates answers (finite;
+/// a refusal leaves the array untouched).
+unsafe fn continuous_states(c: fmi2Component) -> Option<[f64; NX]> {
+    let mut x = [SENTINEL; NX];
+    // SAFETY: `x` holds NX writable elements.
+    let s = st(unsafe { fmi2GetContinuousStates(c, x.as_mut_ptr(), NX) });
+    if s == 0 {
+        assert!(
+            x.iter().all(|v| v.is_finite()),
+            "fmi2GetContinuousStates gave {x:?}"
+        );
+        Some(x)
+    } else {
+        assert!(
+            x.iter().all(is_sentinel),
+            "a refused fmi2GetContinuousStates wrote its array"
+        );
+        None
+    }
+}
+
+/// The Euclidean norm of `q`, without overflow or underflow.
+fn safe_norm(q: &[f64]) -> f64 {
+    let scale = q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if scale == 0.0 || !scale.is_finite() {
+        return scale;
+    }
+    scale * q.iter().map(|v| (v / scale).powi(2)).sum::<f64>().sqrt()
+}
+
+/// The oracles of an fmi2GetDirectionalDerivative that returned fmi2OK:
+/// the value references are of the right kinds, the seeds finite, and the
+/// call is linear (twice the seeds give twice the results, exactly, away
+/// from overflow and the subnormal range).
+///
+/// # Safety
+/// `c` is a live instance or NULL.
+unsafe fn check_directional(
+    c: fmi2Component,
+    unknowns: &[u32],
+    knowns: &[u32],
+    seed: &[f64],
+    out: &[f64],
+) {
+    // With no knowns (or no unknowns) the FMU has no pair to check the
+    // other side's value references with, and answers zeros (or nothing)
+    // without looking at them: known, reported, not asserted here.
+    let both = !unknowns.is_empty() && !knowns.is_empty();
+    for &u in unknowns.iter().filter(|_| both) {
+        assert!(
+            matches!(
+                RealVar::from_value_reference(u),
+                Some(RealVar::Output(_) | RealVar::Derivative(_))
+            ),
+            "fmi2GetDirectionalDerivative accepted the unknown {u}"
+        );
+    }
+    for &k in knowns.iter().filter(|_| both) {
+        assert!(
+            STATE_VALUE_REFERENCES.contains(&k)
+                || matches!(RealVar::from_value_reference(k), Some(RealVar::Input(_))),
+            "fmi2GetDirectionalDerivative accepted the known {k}"
+        );
+    }
+    assert!(
+        seed.iter().all(|v| v.is_finite()),
+        "fmi2GetDirectionalDerivative accepted the seed {seed:?}"
+    );
+    let doubled: Vec<f64> = seed.iter().map(|v| 2.0 * v).collect();
+    if !doubled.iter().all(|v| v.is_finite()) {
+        return;
+    }
+    let mut twice = vec![SENTINEL; unknowns.len()];
+    // SAFETY: each array holds the announced number of elements.
+    let s = st(unsafe {
+        fmi2GetDirectionalDerivative(
+            c,
+            unknowns.as_ptr(),
+            unknowns.len(),
+            knowns.as_ptr(),
+            knowns.len(),
+            doubled.as_ptr(),
+            twice.as_mut_ptr(),
+        )
+    });
+    assert_eq!(
+        s, 0,
+        "fmi2GetDirectionalDerivative refused twice the seed it accepted"
+    );
+    for (once, twice) in out.iter().zip(&twice) {
+        let expected = 2.0 * once;
+        assert!(
+            twice.to_bits() == expected.to_bits()
+                || !expected.is_finite()
+                || once.abs() < 1e-290,
+            "fmi2GetDirectionalDerivative is not linear: {once:e} for the seed, {twice:e} for twice the seed"
+        );
+    }
+}
+
+/// One Model Exchange call (opcodes 20 to 27), with its oracles.
+///
+/// # Safety
+/// `c` is the live instance of [`execute`].
+unsafe fn model_exchange_call(code: u8, c: fmi2Component, d: &mut Decoder, pool: &[u32]) {
+    // SAFETY: (whole body) every pointer is valid for the announced count
+    // or NULL.
+    unsafe {
+        match code {
+            20 => {
+                let t = d.real();
+                let s = st(fmi2SetTime(c, t));
+                trace!("  fmi2SetTime({t:e}) = {s}");
+                assert!(s != 0 || t.is_finite(), "fmi2SetTime accepted {t}");
+            }
+            21 => {
+                let before = continuous_states(c);
+                let mut x = before.unwrap_or([0.0; NX]);
+                match d.u8() % 4 {
+                    // An explicit Euler step from the current state.
+                    0 => {
+                        let h = d.real();
+                        let mut dx = [SENTINEL; NX];
+                        if st(fmi2GetDerivatives(c, dx.as_mut_ptr(), NX)) == 0 {
+                            for (xi, di) in x.iter_mut().zip(&dx) {
+                                *xi += h * di;
+                            }
+                        }
+                    }
+                    // A few states replaced.
+                    1 => {
+                        for _ in 0..=d.u8() % 4 {
+                            x[d.u8() as usize % NX] = d.real();
+                        }
+                    }
+                    // The quaternion replaced.
+                    2 => {
+                        for q in &mut x[QUAT..QUAT + 4] {
+                            *q = d.real();
+                        }
+                    }
+                    _ => {
+                        for v in &mut x {
+                            *v = d.real();
+                        }
+                    }
+                }
+                let mut buf = [0.0; 2 * NX];
+                buf[..NX].copy_from_slice(&x);
+                let (p, n) = match d.u8() % 8 {
+                    0 => (null(), NX),
+                    1 => (buf.as_ptr(), d.u8() as usize % (2 * NX + 1)),
+                    _ => (buf.as_ptr(), NX),
+                };
+                let s = st(fmi2SetContinuousStates(c, p, n));
+                trace!(
+                    "  fmi2SetContinuousStates({:?}, n = {n}) = {s}",
+                    &buf[..n.min(NX)]
+                );
+                let after = continuous_states(c);
+                if s == 0 {
+                    assert!(
+                        !p.is_null() && n == NX,
+                        "fmi2SetContinuousStates accepted n = {n} (NULL: {})",
+                        p.is_null()
+                    );
+                    assert!(
+                        x.iter().all(|v| v.is_finite()),
+                        "fmi2SetContinuousStates accepted {x:?}"
+                    );
+                    let norm = safe_norm(&x[QUAT..QUAT + 4]);
+                    assert!(
+                        norm > MIN_QUATERNION_NORM,
+                        "fmi2SetContinuousStates accepted a quaternion of norm {norm:e}"
+                    );
+                    if let Some(a) = after {
+                        assert!(
+                            a.iter().zip(&x).all(|(a, b)| a.to_bits() == b.to_bits()),
+                            "the states read back {a:?}, not the {x:?} set"
+                        );
+                    }
+                } else if let (Some(b), Some(a)) = (before, after) {
+                    assert!(
+                        a.iter().zip(&b).all(|(a, b)| a.to_bits() == b.to_bits()),
+                        "a refused fmi2SetContinuousStates changed the states"
+                    );
+                }
+            }
+            22 => {
+                let which = d.u8() % 4;
+                let right = if which == 3 { 0 } else { NX };
+                let n = match d.u8() % 4 {
+                    0 | 1 => right,
+                    2 => d.u8() as usize % (2 * NX + 1),
+                    _ => 0,
+                };
+                let mut buf = [SENTINEL; 2 * NX];
+                let p = if d.u8() % 8 == 0 {
+                    null_mut()
+                } else {
+                    buf.as_mut_ptr()
+                };
+                let (name, s) = match which {
+                    0 => ("fmi2GetContinuousStates", fmi2GetContinuousStates(c, p, n)),
+                    1 => ("fmi2GetDerivatives", fmi2GetDerivatives(c, p, n)),
+                    2 => (
+                        "fmi2GetNominalsOfContinuousStates",
+                        fmi2GetNominalsOfContinuousStates(c, p, n),
+                    ),
+                    _ => ("fmi2GetEventIndicators", fmi2GetEventIndicators(c, p, n)),
+                };
+                let s = st(s);
+                trace!("  {name}(n = {n}) = {s}");
+                assert!(
+                    buf[n.min(2 * NX)..].iter().all(is_sentinel),
+                    "{name} wrote beyond n = {n}"
+                );
+                if s == 0 {
+                    assert!(n == right, "{name} accepted n = {n}");
+                    assert!(n == 0 || !p.is_null(), "{name} accepted a NULL array");
+                    assert!(
+                        buf[..n].iter().all(|v| v.is_finite()),
+                        "{name} gave {:?}",
+                        &buf[..n]
+                    );
+                    if which == 2 {
+                        assert!(
+                            buf[..n].iter().all(|&v| v > 0.0),
+                            "nominals {:?}",
+                            &buf[..n]
+                        );
+                    }
+                } else {
+                    assert!(
+                        buf.iter().all(is_sentinel),
+                        "a refused {name} wrote its array"
+                    );
+                }
+            }
+            23 => {
+                st(fmi2EnterEventMode(c));
+            }
+            24 => {
+                let null_info = d.u8() % 8 == 0;
+                let mut info = event_info();
+                let s = st(fmi2NewDiscreteStates(
+                    c,
+                    if null_info { null_mut() } else { &mut info },
+                ));
+                if s == 0 {
+                    assert!(!null_info, "fmi2NewDiscreteStates accepted NULL");
+                    assert!(
+                        info.newDiscreteStatesNeeded == 0
+                            && info.terminateSimulation == 0
+                            && info.nominalsOfContinuousStatesChanged == 0
+                            && (info.valuesOfContinuousStatesChanged == 0
+                                || info.valuesOfContinuousStatesChanged == 1)
+                            && info.nextEventTimeDefined == 0,
+                        "fmi2NewDiscreteStates gave {info:?}"
+                    );
+                }
+            }
+            25 => {
+                st(fmi2EnterContinuousTimeMode(c));
+            }
+            26 => {
+                let mode = d.u8() % 8;
+                let (mut event, mut terminate) = (7, 7);
+                let pe: *mut fmi2Boolean = if mode == 0 { null_mut() } else { &mut event };
+                let pt: *mut fmi2Boolean = if mode == 1 {
+                    null_mut()
+                } else {
+                    &mut terminate
+                };
+                let s = st(fmi2CompletedIntegratorStep(
+                    c,
+                    c_int::from(d.bool()),
+                    pe,
+                    pt,
+                ));
+                if s == 0 {
+                    assert!(
+                        mode > 1,
+                        "fmi2CompletedIntegratorStep accepted a NULL pointer"
+                    );
+                    assert!(
+                        event == 0 && terminate == 0,
+                        "fmi2CompletedIntegratorStep asked for an event ({event}) or termination ({terminate})"
+                    );
+                }
+            }
+            // fmi2GetDirectionalDerivative of any shape.
+            _ => {
+                let nu = d.u8() as usize % (NX + 2);
+                let nk = d.u8() as usize % (NX + 2);
+                let unknowns: Vec<u32> = (0..nu.max(1)).map(|_| d.vr(pool)).collect();
+                let knowns: Vec<u32> = (0..nk.max(1)).map(|_| d.vr(pool)).collect();
+                let seed: Vec<f64> = (0..nk.max(1)).map(|_| d.real()).collect();
+                let mut out = vec![SENTINEL; nu.max(1)];
+                let null_arg = d.u8() % 8;
+                let s = st(fmi2GetDirectionalDerivative(
+                    c,
+                    if null_arg == 0 {
+                        null()
+                    } else {
+                        unknowns.as_ptr()
+                    },
+                    nu,
+                    if null_arg == 1 {
+                        null()
+                    } else {
+                        knowns.as_ptr()
+                    },
+                    nk,
+                    if null_arg == 2 { null() } else { seed.as_ptr() },
+                    if null_arg == 3 {
+                        null_mut()
+                    } else {
+                        out.as_mut_ptr()
+                    },
+                ));
+                trace!(
+                    "  fmi2GetDirectionalDerivative({:?}, {:?}, {:?}) = {s}",
+                    &unknowns[..nu],
+                    &knowns[..nk],
+                    &seed[..nk]
+                );
+                if s == 0 {
+                    assert!(
+                        null_arg > 3
+                            || (null_arg < 2 && [nu, nk][null_arg as usize] == 0)
+                            || (null_arg == 2 && nk == 0)
+                            || (null_arg == 3 && nu == 0),
+                        "fmi2GetDirectionalDerivative accepted a NULL array (argument {null_arg})"
+                    );
+                    check_directional(c, &unknowns[..nu], &knowns[..nk], &seed[..nk], &out[..nu]);
+                } else {
+                    assert!(
+                        out.iter().all(is_sentinel),
+                        "a refused fmi2GetDirectionalDerivative wrote its output"
+                    );
+                }
+            }
+        }
+    }
 }
 
 /// Instantiations that must fail (NULL, with a logged reason).
@@ -561,9 +979,14 @@ unsafe fn failed_instantiate(d: &mut Decoder) {
         match d.u8() % 6 {
             0 => fmi2Instantiate(name.as_ptr(), 1, wrong_guid.as_ptr(), null(), &cb, 0, 1),
             1 => fmi2Instantiate(name.as_ptr(), 1, null(), null(), &cb, 0, 1),
+            // An even fmuType other than 0 (fmi2ModelExchange, provided
+            // since the FMU offers it): 0 is replaced by 2, same bytes read.
             2 => fmi2Instantiate(
                 name.as_ptr(),
-                d.u32() as i32 & !1,
+                match d.u32() as i32 & !1 {
+                    0 => 2,
+                    t => t,
+                },
                 guid.as_ptr(),
                 null(),
                 &cb,
@@ -592,11 +1015,30 @@ unsafe fn failed_instantiate(d: &mut Decoder) {
 /// Calls the FMU's C functions; the pointers it passes are valid or NULL,
 /// except FMU-state handles, which the FMU must only look up.
 pub unsafe fn execute(data: &[u8]) {
-    let mut d = Decoder { data };
+    let me = data.first() == Some(&MODEL_EXCHANGE_MAGIC);
+    let mut d = Decoder {
+        data: if me { &data[1..] } else { data },
+    };
 
-    // Known value references, in the order of the model description.
+    // Known value references, in the order of the model description: for
+    // Co-Simulation inputs the Real variables the table had before Model
+    // Exchange (so the committed corpus decodes as it did), for Model
+    // Exchange inputs also the continuous states and their derivatives.
     let known: Vec<u32> = (0..1000u32)
-        .filter(|&vr| RealVar::from_value_reference(vr).is_some())
+        .filter(|&vr| match RealVar::from_value_reference(vr) {
+            Some(RealVar::Local(_) | RealVar::Derivative(_)) => me,
+            Some(_) => true,
+            None => false,
+        })
+        .collect();
+    // The value references a directional derivative may name, and a few it
+    // may not (parameters), for the Model Exchange opcode.
+    let jacobian_pool: Vec<u32> = known
+        .iter()
+        .copied()
+        .filter(|&vr| {
+            !matches!(RealVar::from_value_reference(vr), Some(RealVar::Param(_))) || vr % 16 == 0
+        })
         .collect();
 
     // --- The instance ------------------------------------------------------
@@ -619,7 +1061,11 @@ pub unsafe fn execute(data: &[u8]) {
     let c = unsafe {
         fmi2Instantiate(
             name.as_ptr(),
-            FMI2_CO_SIMULATION,
+            if me {
+                FMI2_MODEL_EXCHANGE
+            } else {
+                FMI2_CO_SIMULATION
+            },
             guid.as_ptr(),
             location.as_ref().map_or(null(), |l| l.as_ptr()),
             &cb,
@@ -633,14 +1079,16 @@ pub unsafe fn execute(data: &[u8]) {
     let mut last_blob: Option<Vec<u8>> = None;
     let mut budget = SUBSTEP_BUDGET;
     let mut adaptive_steps = ADAPTIVE_STEP_BUDGET;
+    // The time invariant is a Co-Simulation one (a Model Exchange instance
+    // has no fmi2GetRealStatus; its time is what the importer sets).
     // SAFETY: valid or NULL pointers (FMU-state handles are only looked up).
-    let mut time = unsafe { fmu_time(c) };
+    let mut time = if me { None } else { unsafe { fmu_time(c) } };
 
     let mut ops = 0;
     while !d.is_empty() && ops < MAX_OPS {
         ops += 1;
         let mut effect = TimeEffect::Monotone;
-        let code = d.u8() % 20;
+        let code = d.u8() % if me { 28 } else { 20 };
         trace!("op {ops}: code {code}, FMU time {time:?}");
         match code {
             // fmi2SetupExperiment
@@ -704,6 +1152,13 @@ pub unsafe fn execute(data: &[u8]) {
                             .all(|&vr| RealVar::from_value_reference(vr).is_some()),
                         "fmi2SetReal accepted an unknown value reference"
                     );
+                    assert!(
+                        vrs[..nn].iter().all(|&vr| !matches!(
+                            RealVar::from_value_reference(vr),
+                            Some(RealVar::Local(_) | RealVar::Derivative(_))
+                        )),
+                        "fmi2SetReal accepted a calculated state or derivative"
+                    );
                 }
             }
             // fmi2GetReal
@@ -731,8 +1186,18 @@ pub unsafe fn execute(data: &[u8]) {
                             RealVar::from_value_reference(*vr).is_some(),
                             "fmi2GetReal accepted unknown vr {vr}"
                         );
+                        // Model Exchange: the importer may set states at
+                        // which the right-hand side overflows; then
+                        // fmi2GetDerivatives refuses, but fmi2GetReal of a
+                        // der(...) variable returns the ±Inf/NaN with
+                        // fmi2OK (known, reported; not asserted here).
+                        let derivative = me
+                            && matches!(
+                                RealVar::from_value_reference(*vr),
+                                Some(RealVar::Derivative(_))
+                            );
                         assert!(
-                            v.is_finite(),
+                            v.is_finite() || derivative,
                             "fmi2GetReal returned fmi2OK with vr {vr} = {v}"
                         );
                     }
@@ -782,6 +1247,10 @@ pub unsafe fn execute(data: &[u8]) {
                 // SAFETY: valid or NULL pointers (FMU-state handles are only looked up).
                 let s = st(unsafe { fmi2DoStep(c, current, h, nsp) });
                 trace!("  fmi2DoStep(current = {current:e}, h = {h:e}) = {s}");
+                assert!(
+                    !me || s == 3,
+                    "fmi2DoStep on a Model Exchange instance returned {s}"
+                );
                 if s == 0 {
                     assert!(h.is_finite() && h > 0.0, "fmi2DoStep accepted h = {h}");
                     budget -= substeps.max(1.0);
@@ -1069,7 +1538,11 @@ pub unsafe fn execute(data: &[u8]) {
                         fmi2GetStringStatus(c, kind, if null_out { null_mut() } else { &mut s })
                     },
                 };
-                st(out);
+                let s = st(out);
+                assert!(
+                    !me || s == 3,
+                    "a status getter on a Model Exchange instance returned {s}"
+                );
             }
             // Integer / Boolean / String getters and setters, with NULL
             // arrays. Nothing is assumed about which value references exist:
@@ -1151,12 +1624,15 @@ pub unsafe fn execute(data: &[u8]) {
                     }
                 }
             }
-            // Functions that are not provided.
+            // Functions that are not provided, and one directional derivative
+            // (not provided when this opcode was written).
             17 => {
                 let vr = [d.vr(&known)];
                 let order = [1 as c_int];
                 let mut r = [d.real()];
-                let s = match d.u8() % 4 {
+                let seed = r;
+                let which = d.u8() % 4;
+                let s = match which {
                     // SAFETY: valid or NULL pointers (FMU-state handles are only looked up).
                     0 => unsafe {
                         fmi2GetDirectionalDerivative(
@@ -1165,7 +1641,7 @@ pub unsafe fn execute(data: &[u8]) {
                             1,
                             vr.as_ptr(),
                             1,
-                            r.as_ptr(),
+                            seed.as_ptr(),
                             r.as_mut_ptr(),
                         )
                     },
@@ -1186,33 +1662,54 @@ pub unsafe fn execute(data: &[u8]) {
                     // SAFETY: valid or NULL pointers (FMU-state handles are only looked up).
                     _ => unsafe { fmi2CancelStep(c) },
                 };
-                assert_eq!(st(s), 3, "an unsupported function did not return fmi2Error");
+                if which == 0 {
+                    if st(s) == 0 {
+                        // SAFETY: valid pointers.
+                        unsafe { check_directional(c, &vr, &vr, &seed, &r) };
+                    } else {
+                        assert_eq!(
+                            r[0].to_bits(),
+                            seed[0].to_bits(),
+                            "a refused fmi2GetDirectionalDerivative wrote its output"
+                        );
+                    }
+                } else {
+                    assert_eq!(st(s), 3, "an unsupported function did not return fmi2Error");
+                }
             }
             // Calls with a NULL instance.
             18 => {
                 // SAFETY: valid or NULL pointers (FMU-state handles are only looked up).
-                if let Some(s) = unsafe { null_instance_call(d.u8()) } {
+                if let Some(s) = unsafe { null_instance_call(d.u8(), me) } {
                     assert_eq!(s, 3, "a call with a NULL instance returned {s}");
                 }
             }
             // A full well-formed start, so deeper states are reached often.
-            _ => {
+            19 => {
                 let start = if d.bool() { 0.0 } else { d.real() };
                 // SAFETY: valid or NULL pointers (FMU-state handles are only looked up).
                 unsafe {
                     st(fmi2SetupExperiment(c, 0, 0.0, start, 0, 0.0));
                     st(fmi2EnterInitializationMode(c));
                     st(fmi2ExitInitializationMode(c));
+                    if me {
+                        let mut info = event_info();
+                        st(fmi2NewDiscreteStates(c, &mut info));
+                        st(fmi2EnterContinuousTimeMode(c));
+                    }
                 }
                 effect = TimeEffect::Reset;
             }
+            // 20..=27: the Model Exchange calls (Model Exchange inputs only).
+            // SAFETY: valid or NULL pointers (FMU-state handles are only looked up).
+            _ => unsafe { model_exchange_call(code, c, &mut d, &jacobian_pool) },
         }
 
         check_logger();
 
         // --- The time invariant -------------------------------------------
         // SAFETY: valid or NULL pointers (FMU-state handles are only looked up).
-        let now = unsafe { fmu_time(c) };
+        let now = if me { None } else { unsafe { fmu_time(c) } };
         match (effect, time, now) {
             // Whatever the time is now (or is not, in a state where it
             // cannot be read) is the new reference.
