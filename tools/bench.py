@@ -4,9 +4,11 @@
 One run measures everything side by side on this machine and writes
 ``docs/performance.md`` and ``docs/img/frontier.png``:
 
-1. the criterion micro-benchmarks (``benches/rhs.rs``, ``benches/fmi.rs``):
-   right-hand side, RK4 substep, fmi2DoStep at 1/10/100 ms through the C ABI,
-   the instance life cycle, get/set of inputs and outputs, FMU states; the
+1. the criterion micro-benchmarks (``benches/rhs.rs``, ``benches/fmi.rs``,
+   ``benches/model_exchange.rs``): right-hand side, RK4 substep, fmi2DoStep at
+   1/10/100 ms through the C ABI, the instance life cycle, get/set of inputs
+   and outputs, FMU states, Model Exchange (fmi2GetDerivatives next to the
+   bare right-hand side, the 16x16 Jacobian by directional derivatives); the
    hand count of the floating-point operations of one right-hand side, the
    arithmetic lower bounds it implies on this CPU, and what stands in the way
    (machine-code instruction mix, valgrind/callgrind instruction counts);
@@ -240,7 +242,8 @@ def bench_executables() -> dict[str, Path]:
     """Build the bench targets; name -> executable path."""
     log("building the bench executables")
     res = sh(["cargo", "bench", "--no-run", "--message-format=json",
-              "--bench", "rhs", "--bench", "fmi", "--bench", "frontier", "--bench", "scale"],
+              "--bench", "rhs", "--bench", "fmi", "--bench", "model_exchange",
+              "--bench", "frontier", "--bench", "scale"],
              capture_output=True, text=True)
     exes = {}
     for line in res.stdout.splitlines():
@@ -276,7 +279,7 @@ def criterion_results(since: float | None, bases: list[Path] | None = None) -> d
 def run_criterion(quick: bool) -> float:
     warm, meas = ("0.5", "1") if quick else ("1", "3")
     t0 = time.time()
-    for b in ("rhs", "fmi"):
+    for b in ("rhs", "fmi", "model_exchange"):
         sh(["cargo", "bench", "--bench", b, "--", "--warm-up-time", warm,
             "--measurement-time", meas, "--noplot"])
     return t0
@@ -786,7 +789,7 @@ def write_report(ctx: dict) -> str:
     # --- criterion table
     w("## 1. Micro-benchmarks (criterion)")
     w("")
-    w("`cargo bench --bench rhs --bench fmi` (criterion 0.7, 1 s warm-up, 3 s of samples, "
+    w("`cargo bench --bench rhs --bench fmi --bench model_exchange` (criterion 0.7, 1 s warm-up, 3 s of samples, "
       "100 samples; median per call and its 95 % confidence interval). The FMI benchmarks load "
       "`target/release/libamc_rov_iv.so` with libloading and call every function through the "
       "pointer resolved by its C name, as an importer does; default parameters (RK4, "
@@ -811,12 +814,27 @@ def write_report(ctx: dict) -> str:
         ("fmi/fmu_state_size_and_serialize", "`fmi2SerializedFMUstateSize` + `fmi2SerializeFMUstate`"),
         ("fmi/fmu_state_deserialize_and_free", "`fmi2DeSerializeFMUstate` + `fmi2FreeFMUstate`"),
         ("fmi/get_version", "`fmi2GetVersion` (call through a pointer, no work)"),
+        ("model_exchange/rhs_derivative", "ME: `Vehicle::derivative` at the ME benchmark's state (same run as the rows below)"),
+        ("model_exchange/rhs_derivative_model_exchange", "ME: `Vehicle::derivative_model_exchange` (normalized q + norm term), what `fmi2GetDerivatives` evaluates"),
+        ("model_exchange/get_derivatives", "ME: `fmi2GetDerivatives` (16 values)"),
+        ("model_exchange/set_states_get_derivatives", "ME: `fmi2SetContinuousStates` + `fmi2GetDerivatives`"),
+        ("model_exchange/jacobian_16_calls_new_point", "ME: `fmi2SetContinuousStates` + 16×16 Jacobian by 16 `fmi2GetDirectionalDerivative` (one known each)"),
+        ("model_exchange/jacobian_16_calls_cached", "ME: the same 16 calls at an unchanged point (linearization cached)"),
+        ("model_exchange/directional_16_knowns_new_point", "ME: `fmi2SetContinuousStates` + one `fmi2GetDirectionalDerivative` with all 16 states seeded"),
         ("clock/1000_dependent_adds", "1000 dependent integer adds = 1000 cycles"),
     ]
     for name, what in rows:
         med, ci, fast = crit_cell(name)
         w(f"| `{name}` | {what} | {fast} | {med} | {ci} |")
     w("")
+    me_rhs, me_get = fastest("model_exchange/rhs_derivative"), fastest("model_exchange/get_derivatives")
+    me_jac = fastest("model_exchange/jacobian_16_calls_new_point")
+    if all(math.isfinite(v) for v in (me_rhs, me_get, me_jac)):
+        w(f"Model Exchange (fastest samples of one run): `fmi2GetDerivatives` / bare "
+          f"`Vehicle::derivative` = {me_get / me_rhs:.2f}× (target ≤ 1.5×); a full 16×16 "
+          f"Jacobian by 16 directional-derivative calls at a new point: {fmt_ns(me_jac)} "
+          "(target < 2 µs).")
+        w("")
     s1, s10, s100 = (fastest("fmi/do_step_1ms"), step10_f, fastest("fmi/do_step_100ms"))
     if all(math.isfinite(v) for v in (s1, s10, s100)):
         per_sub = (s100 - s10) / 18.0

@@ -20,7 +20,8 @@ mod loader;
 // Each bench binary uses a subset of what this shared module offers.
 #[allow(unused_imports)]
 pub use loader::{
-    api, CallbackFunctions, Component, FmuState, ValueReference, CO_SIMULATION, FALSE, OK, TRUE,
+    api, CallbackFunctions, Component, EventInfo, FmuState, ValueReference, CO_SIMULATION, FALSE,
+    MODEL_EXCHANGE, OK, TRUE,
 };
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::sync::OnceLock;
