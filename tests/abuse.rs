@@ -1,13 +1,16 @@
-//! The abuse suite: a few hundred bad calls through the C API of the built
+//! The abuse suite: several hundred bad calls through the C API of the built
 //! `.so` (function pointers resolved with `libloading`, as an importer does),
-//! grouped by class of bad input. For every case it records the status the
-//! project's documented policy (README "Errors", `fmi2/src/instance.rs`)
-//! expects, the status observed, the wall time of the bad call, whether an
+//! grouped by class of bad input, on Co-Simulation and on Model Exchange
+//! instances (the ME state table, the other interface's functions, state
+//! vectors, quaternions, directional derivatives). For every case it records
+//! the status the project's documented policy (README "Errors",
+//! `fmi/src/fmi2/instance.rs`) expects, the status observed, the wall time of the bad call, whether an
 //! `fmi2Error` came with a log line naming the function, whether a refused
 //! call left the instance exactly as it was (its serialized FMU state
 //! compared byte for byte), and whether the instance was still usable
-//! afterwards (a normal step sequence with finite outputs; from `Terminated`
-//! or `Error` after `fmi2Reset`).
+//! afterwards (a normal step sequence with finite outputs, for Model
+//! Exchange three Euler steps through the ME functions; from `Terminated` or
+//! `Error` after `fmi2Reset`).
 //!
 //! It writes every case to `target/reliability/abuse.json` (rendered into
 //! `docs/reliability.md` by `tools/reliability.py`), then asserts: no

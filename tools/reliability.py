@@ -235,15 +235,23 @@ def test_time(r: Run) -> str:
 def concurrency_section(r: Run) -> tuple[list[str], bool]:
     out = ["## Threads and instances", ""]
     m = re.search(r"^concurrency: (\d+) threads x (\d+) instances x (\d+) steps", r.output, re.M)
-    if r.ok and m:
+    me = re.search(r"^concurrency \(Model Exchange\): (\d+) threads x (\d+) instances x (\d+) "
+                   r"RK4 steps", r.output, re.M)
+    if r.ok and m and me:
         threads, per, steps = (int(g) for g in m.groups())
+        me_threads, me_per, me_steps = (int(g) for g in me.groups())
         out.append(
             f"`cargo test --release --test concurrency` "
             f"([`tests/concurrency.rs`](../tests/concurrency.rs)): **{threads} threads × "
             f"{per} instances = {threads * per} instances**, each {steps} steps with its "
             f"own parameters and inputs, stepping concurrently, gave outputs "
-            f"**bit-identical** to the same {threads * per} runs done one after another "
-            f"(passed{test_time(r)})."
+            f"**bit-identical** to the same {threads * per} runs done one after another; "
+            f"and **{me_threads} threads × {me_per} Model Exchange instances**, each "
+            f"integrated by the importer's RK4 over {me_steps} steps "
+            f"(`fmi2SetContinuousStates` / `fmi2GetDerivatives`, {4 * me_steps} derivative "
+            "evaluations) and then asked for a Jacobian column by "
+            "`fmi2GetDirectionalDerivative`, gave outputs, states, derivatives and "
+            f"Jacobian **bit-identical** to the serial runs (passed{test_time(r)})."
         )
         return out + [""], True
     return out + [f"`cargo test --release --test concurrency` **FAILED** ({r.describe()}):",
@@ -268,7 +276,10 @@ def memory_section(r: Run) -> tuple[list[str], bool]:
         f"**{m['valgrind_life_cycles']:,} full life cycles** (setup, initialization, inputs, "
         "steps, FMU states got, overwritten, serialized, deserialized and restored, one freed "
         "by `fmi2FreeFMUstate` and the others by `fmi2FreeInstance`, a `parameter_file` in "
-        "every eighth cycle, and the error paths: refused instantiations, refused calls, "
+        "every eighth cycle; each cycle also one Model Exchange life cycle: event iteration, "
+        "Euler steps through `fmi2SetContinuousStates` / `fmi2GetDerivatives`, nominals, the "
+        "16×16 Jacobian by directional derivatives, FMU states, an event, refused calls, every "
+        "fourth instance freed in Continuous-Time Mode with live FMU states; and the error paths: refused instantiations, refused calls, "
         "instances freed mid-initialization and in state `Error` with live FMU states). "
         f"Result: {verdict}, {m['valgrind_seconds']:.1f} s under valgrind.",
         "",
@@ -315,7 +326,15 @@ def fuzz_section(replay: Run) -> tuple[list[str], bool]:
             "finite outputs, the FMU's time never going back except by a restore, a "
             "refused step leaving it unchanged, every logged message safe as a printf "
             "format). The decoder and oracles are in "
-            "[`fuzz/common/fmi_calls.rs`](../fuzz/common/fmi_calls.rs).",
+            "[`fuzz/common/fmi_calls.rs`](../fuzz/common/fmi_calls.rs). Inputs starting "
+            "with `M` run against a Model Exchange instance with the Model Exchange "
+            "calls and directional derivatives added (states, time, derivatives, events, "
+            "linearity of the directional derivatives); **no campaign has run on them "
+            "yet**: the corpus has 8 hand-made Model Exchange seeds "
+            "([`fuzz/model_exchange_seeds.py`](../fuzz/model_exchange_seeds.py)), and "
+            "300 000 random Model Exchange inputs run in-process without sanitizers "
+            "found one bug (a quaternion whose norm overflows was accepted; fixed, "
+            "kept as a regression input). The campaigns below are all Co-Simulation.",
             "",
             f"Last campaign: **{last['seconds']:,} s, {last['executions']:,} executions, "
             f"{last['crashes']} crashes, {last.get('timeouts', 0)} timeouts** (commit "
