@@ -408,12 +408,14 @@ fn instantiate_refuses_bad_arguments() {
             None,
             &["fmi2Instantiate", "GUID", "NULL"],
         ),
+        // fmuType = 0 (Model Exchange) is provided since the FMU offers it
+        // (tests/model_exchange.rs); an fmuType that is neither is refused.
         (
-            "Model Exchange",
+            "fmuType = 7",
             Some(c"inst"),
-            MODEL_EXCHANGE,
+            7,
             Some(good.as_c_str()),
-            &["fmi2Instantiate", "fmuType = 0", "Co-Simulation"],
+            &["fmi2Instantiate", "fmuType = 7", "fmi2CoSimulation"],
         ),
         (
             "NULL name",
