@@ -408,16 +408,14 @@ fn instantiate_refuses_bad_arguments() {
             None,
             &["fmi2Instantiate", "GUID", "NULL"],
         ),
+        // fmuType = 0 (Model Exchange) is provided since the FMU offers it
+        // (tests/model_exchange.rs); an fmuType that is neither is refused.
         (
-            "no such interface",
+            "fmuType = 7",
             Some(c"inst"),
-            2,
+            7,
             Some(good.as_c_str()),
-            &[
-                "fmi2Instantiate",
-                "fmuType = 2",
-                "neither fmi2ModelExchange",
-            ],
+            &["fmi2Instantiate", "fmuType = 7", "fmi2CoSimulation"],
         ),
         (
             "NULL name",
