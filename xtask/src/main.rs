@@ -37,12 +37,17 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Task {
-    /// Write the FMU: modelDescription.xml, binaries/linux64/MODEL_ID.so and documentation/index.html.
+    /// Write the FMU: modelDescription.xml, binaries/PLATFORM/MODEL_ID.{so,dll} for each
+    /// platform given and documentation/index.html.
     Package {
-        /// The shared library to ship [default: TARGET_DIR/release/libMODEL_ID.so,
+        /// A shared library to ship, as PLATFORM=PATH (repeat once per platform).
+        /// PLATFORM is an FMI 3.0 platform tuple (x86_64-linux, x86_64-windows,
+        /// aarch64-linux) or an FMI 2.0 name (linux64, win64); the folder inside the
+        /// FMU follows the model description's FMI version. A bare PATH means
+        /// x86_64-linux [default: x86_64-linux=TARGET_DIR/release/libMODEL_ID.so,
         /// where TARGET_DIR is $CARGO_TARGET_DIR or ROOT/target and MODEL_ID the modelIdentifier].
-        #[arg(long, value_name = "PATH")]
-        lib: Option<PathBuf>,
+        #[arg(long = "lib", value_name = "PLATFORM=PATH")]
+        libs: Vec<package::LibArg>,
         /// Where to write the FMU [default: ROOT/dist/MODEL_ID.fmu].
         #[arg(long, value_name = "PATH")]
         out: Option<PathBuf>,
@@ -106,14 +111,14 @@ fn run(task: Task) -> Result<()> {
     let md_path = root.join("modelDescription").join(MODEL_DESCRIPTION);
     match task {
         Task::Package {
-            lib,
+            libs,
             out,
             model_description,
             resources,
         } => {
             let md_path = model_description.unwrap_or(md_path);
             let resources = resources.unwrap_or_else(|| root.join("resources"));
-            package_fmu(&root, &md_path, &resources, lib, out)
+            package_fmu(&root, &md_path, &resources, &libs, out)
         }
         Task::Ssp { ssd, fmus, out } => package_ssp(&ssd, &fmus, &out),
         Task::Docs { out } => {
@@ -187,7 +192,7 @@ fn package_fmu(
     root: &Path,
     md_path: &Path,
     resources: &Path,
-    lib: Option<PathBuf>,
+    libs: &[package::LibArg],
     out: Option<PathBuf>,
 ) -> Result<()> {
     let md_bytes = std::fs::read(md_path)
@@ -202,35 +207,25 @@ fn package_fmu(
     let md = ModelDescription::parse(md_text)?;
     let id = md.co_simulation.model_identifier.clone();
 
-    let lib = lib.unwrap_or_else(|| default_target_dir(root).join(format!("release/lib{id}.so")));
-    let lib_bytes = std::fs::read(&lib).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::NotFound {
-            TaskError::msg(format!(
-                "{} not found: run `cargo build --release` first (or pass --lib PATH)",
-                lib.display()
-            ))
-        } else {
-            TaskError::msg(format!("cannot read {}: {e}", lib.display()))
-        }
-    })?;
-    check_linux64_library(&lib, &lib_bytes)?;
-    let missing = missing_fmi_symbols(&lib_bytes);
-    if !missing.is_empty() {
-        eprintln!(
-            "warning: {} does not seem to export {} (the FMU will not load in an importer)",
-            lib.display(),
-            missing.join(", ")
-        );
-    }
+    let version = package::FmiVersion::parse(&md.fmi_version)?;
 
-    if !contains(&lib_bytes, md.guid.as_bytes()) {
-        eprintln!(
-            "warning: {} does not contain the GUID {} of {}: it may be built from another \
-             model description (rebuild with `cargo build --release`)",
-            lib.display(),
-            md.guid,
-            md_path.display()
-        );
+    let default_lib;
+    let libs = if libs.is_empty() {
+        default_lib = [package::LibArg {
+            platform: &package::PLATFORMS[0],
+            path: default_target_dir(root).join(format!("release/lib{id}.so")),
+        }];
+        &default_lib[..]
+    } else {
+        libs
+    };
+    let mut binaries = Vec::new();
+    for lib in package::by_platform(libs)? {
+        binaries.push(package::Entry {
+            path: lib.platform.archive_path(version, &id),
+            data: read_library(lib, version, &md.guid, md_path)?,
+            executable: true,
+        });
     }
 
     let html = docs::render_html(&md)?;
@@ -241,16 +236,12 @@ fn package_fmu(
             executable: false,
         },
         package::Entry {
-            path: format!("binaries/linux64/{id}.so"),
-            data: lib_bytes,
-            executable: true,
-        },
-        package::Entry {
             path: "documentation/index.html".to_owned(),
             data: html.into_bytes(),
             executable: false,
         },
     ];
+    entries.extend(binaries);
     entries.extend(resource_entries(resources)?);
     let zip = package::build_zip(&entries)?;
     let out = out.unwrap_or_else(|| root.join(format!("dist/{id}.fmu")));
@@ -361,32 +352,51 @@ fn package_ssp(ssd: &Path, fmus: &[PathBuf], out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Refuses a file that is not an x86-64 ELF shared object (what `binaries/linux64` must hold).
-fn check_linux64_library(path: &Path, bytes: &[u8]) -> Result<()> {
-    const ET_DYN: u16 = 3;
-    const EM_X86_64: u16 = 62;
-    let not = |what: &str| {
-        TaskError::msg(format!(
-            "{} is not {what}: pass the release build of the cdylib (target/release/libMODEL_ID.so)",
-            path.display()
-        ))
+/// The bytes of one platform's library, checked: it must be a shared library
+/// for that platform; missing FMI exports or a missing GUID (a build from
+/// another model description) are warned about.
+fn read_library(
+    lib: &package::LibArg,
+    version: package::FmiVersion,
+    guid: &str,
+    md_path: &Path,
+) -> Result<Vec<u8>> {
+    let path = &lib.path;
+    let bytes = std::fs::read(path).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            TaskError::msg(format!(
+                "{} not found: run `cargo build --release --lib --target {}` first (or pass \
+                 --lib {}=PATH)",
+                path.display(),
+                lib.platform.rust_target,
+                lib.platform.tuple
+            ))
+        } else {
+            TaskError::msg(format!("cannot read {}: {e}", path.display()))
+        }
+    })?;
+    lib.platform.check_library(path, &bytes)?;
+    // The names checked are FMI 2.0's; an FMI 3.0 library exports fmi3* names.
+    let missing = match version {
+        package::FmiVersion::Fmi2 => missing_fmi_symbols(&bytes),
+        package::FmiVersion::Fmi3 => Vec::new(),
     };
-    if bytes.len() < 20 || &bytes[..4] != b"\x7fELF" {
-        return Err(not("an ELF file"));
+    if !missing.is_empty() {
+        eprintln!(
+            "warning: {} does not seem to export {} (the FMU will not load in an importer)",
+            path.display(),
+            missing.join(", ")
+        );
     }
-    // e_ident: class 2 = 64-bit, data 1 = little endian.
-    if bytes[4] != 2 || bytes[5] != 1 {
-        return Err(not("a 64-bit little-endian ELF file"));
+    if !contains(&bytes, guid.as_bytes()) {
+        eprintln!(
+            "warning: {} does not contain the GUID {guid} of {}: it may be built from another \
+             model description (rebuild with `cargo build --release`)",
+            path.display(),
+            md_path.display()
+        );
     }
-    let e_type = u16::from_le_bytes([bytes[16], bytes[17]]);
-    let e_machine = u16::from_le_bytes([bytes[18], bytes[19]]);
-    if e_type != ET_DYN {
-        return Err(not("a shared object"));
-    }
-    if e_machine != EM_X86_64 {
-        return Err(not("built for x86-64 (linux64)"));
-    }
-    Ok(())
+    Ok(bytes)
 }
 
 /// The FMI 2.0 Co-Simulation functions whose names do not appear in the
@@ -472,22 +482,6 @@ mod tests {
     fn cli_is_well_formed() {
         use clap::CommandFactory as _;
         Cli::command().debug_assert();
-    }
-
-    #[test]
-    fn elf_check_refuses_non_libraries() {
-        let p = Path::new("x.so");
-        let err = check_linux64_library(p, b"not an elf").unwrap_err();
-        assert!(err.to_string().contains("not an ELF file"));
-        let mut elf = vec![0u8; 64];
-        elf[..4].copy_from_slice(b"\x7fELF");
-        elf[4] = 2;
-        elf[5] = 1;
-        elf[16] = 3;
-        elf[18] = 62;
-        check_linux64_library(p, &elf).unwrap();
-        elf[16] = 2;
-        assert!(check_linux64_library(p, &elf).is_err());
     }
 
     #[test]
