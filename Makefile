@@ -31,14 +31,16 @@ $(VENV)/.installed: requirements.txt
 $(SO): FORCE
 	cargo build --release -p amc_rov_iv --lib
 
+# Both FMUs carry linux64, win64 and aarch64-linux binaries (the section
+# "Cross platforms" below; tools/cross/ship.sh builds and strips them).
 $(FMU): $(SO) FORCE
-	$(XTASK) package --lib $(SO) --out $(FMU)
+	libs="$$(bash tools/cross/ship.sh amc_rov_iv)" && $(XTASK) package $$libs --out $(FMU)
 
 $(PID_SO): FORCE
 	cargo build --release -p amc_rov_pid --lib
 
 $(PID_FMU): $(PID_SO) FORCE
-	$(XTASK) package --lib $(PID_SO) --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --out $(PID_FMU)
+	libs="$$(bash tools/cross/ship.sh amc_rov_pid)" && $(XTASK) package $$libs --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --out $(PID_FMU)
 
 $(PID_HEADER): FORCE
 	$(XTASK) header --crate-dir controller --package amc_rov_pid --out $(PID_HEADER)
@@ -114,3 +116,32 @@ fuzz:
 fuzz-ci:
 	cargo fuzz --version 2>/dev/null | grep -q '$(CARGO_FUZZ_VERSION)' || cargo install --locked cargo-fuzz --version $(CARGO_FUZZ_VERSION)
 	bash tools/fuzz_corpus.sh
+
+# ---------------------------------------------------------------------------
+# Cross platforms (issue 12; docs/platforms.md). Windows x86-64 (MinGW-w64,
+# tested under Wine) and Linux aarch64 (GNU cross gcc, tested under qemu) next
+# to Linux x86-64; .cargo/config.toml names the linkers and test runners.
+# test-platforms: the C-API suites, the state-machine tests and
+#   tests/platforms.rs (bit-for-bit manoeuvre, portable FMU state) on every
+#   platform whose toolchain is installed; the others are skipped with a
+#   message (an error with CROSS_REQUIRED=1, as in CI).
+# cross-install: installs the toolchains (apt-get + rustup target add).
+# ---------------------------------------------------------------------------
+.PHONY: test-platforms cross-install
+
+test: test-platforms
+
+test-platforms: fmu
+	bash tools/cross/test.sh
+
+cross-install:
+	bash tools/cross/toolchain.sh install
+
+# FMI 2.0 FMUs for aarch64 importers that look in binaries/linux64 on ARM
+# (fmpy 0.3, fmusim, the FMI Library; docs/platforms.md): the aarch64 library
+# in linux64, plus win64. Not part of `make`: dist/*.fmu are the standard ones.
+ARM_COMPAT := dist/aarch64-linux64
+.PHONY: fmu-aarch64-linux64
+fmu-aarch64-linux64: fmu
+	$(XTASK) package --aarch64-in-linux64 --lib aarch64-linux=target/ship/aarch64-linux/libamc_rov_iv.so --lib win64=target/ship/x86_64-windows/amc_rov_iv.dll --out $(ARM_COMPAT)/amc_rov_iv.fmu
+	$(XTASK) package --aarch64-in-linux64 --lib aarch64-linux=target/ship/aarch64-linux/libamc_rov_pid.so --lib win64=target/ship/x86_64-windows/amc_rov_pid.dll --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --out $(ARM_COMPAT)/amc_rov_pid.fmu

@@ -237,19 +237,88 @@ fn manoeuvre_and_state() {
     }
 }
 
-/// Largest absolute difference and count of differing values between two trajectories.
-fn difference(a: &[[f64; 15]], b: &[[f64; 15]]) -> (f64, usize) {
-    assert_eq!(a.len(), b.len(), "trajectory lengths");
-    a.iter()
-        .flatten()
-        .zip(b.iter().flatten())
-        .filter(|(x, y)| x.to_bits() != y.to_bits())
-        .fold((0.0, 0), |(m, n), (x, y)| (m.max((x - y).abs()), n + 1))
+/// The difference in units in the last place between two finite f64 of the same sign
+/// (`u64::MAX` across signs).
+fn ulps(a: f64, b: f64) -> u64 {
+    if a.is_sign_negative() != b.is_sign_negative() {
+        return if a == b { 0 } else { u64::MAX };
+    }
+    a.to_bits().abs_diff(b.to_bits())
 }
 
-/// With `AMC_ROV_PLATFORM_COMPARE=DIR`: every other platform's trajectory
-/// and serialized state are linux64's bit for bit, and its continuation from
-/// linux64's state is linux64's second half bit for bit.
+/// The outputs computed with libm (`atan2`, `asin`) from the integrated
+/// quaternion: the Euler angles φ, θ, ψ (indices into [`OUTPUTS`]).
+const LIBM_OUTPUTS: [usize; 3] = [3, 4, 5];
+
+/// How two trajectories differ.
+#[derive(Debug, Default)]
+struct Difference {
+    /// Values whose bits differ.
+    count: usize,
+    /// Of those, the ones that are Euler angles 1 ulp apart.
+    angles_one_ulp: usize,
+    /// Per output, the values that differ.
+    per_output: [usize; 15],
+    /// The largest difference, in ulps and absolute.
+    max_ulps: u64,
+    max_abs: f64,
+}
+
+fn difference(a: &[[f64; 15]], b: &[[f64; 15]]) -> Difference {
+    assert_eq!(a.len(), b.len(), "trajectory lengths");
+    let mut d = Difference::default();
+    for (ra, rb) in a.iter().zip(b) {
+        for (j, (x, y)) in ra.iter().zip(rb).enumerate() {
+            if x.to_bits() == y.to_bits() {
+                continue;
+            }
+            let u = ulps(*x, *y);
+            d.count += 1;
+            d.per_output[j] += 1;
+            d.max_ulps = d.max_ulps.max(u);
+            d.max_abs = d.max_abs.max((x - y).abs());
+            if u == 1 && LIBM_OUTPUTS.contains(&j) {
+                d.angles_one_ulp += 1;
+            }
+        }
+    }
+    d
+}
+
+impl Difference {
+    fn describe(&self, values: usize) -> String {
+        let which: Vec<String> = self
+            .per_output
+            .iter()
+            .zip(OUTPUTS)
+            .filter(|(n, _)| **n > 0)
+            .map(|(n, name)| format!("{name} {n}"))
+            .collect();
+        format!(
+            "{} of {values} values differ ({}), max {} ulp = {:e}",
+            self.count,
+            if which.is_empty() {
+                "none".to_owned()
+            } else {
+                which.join(", ")
+            },
+            self.max_ulps,
+            self.max_abs
+        )
+    }
+}
+
+/// With `AMC_ROV_PLATFORM_COMPARE=DIR`, against linux64's files:
+///
+/// - every platform's state serialized at 30 s is linux64's byte for byte
+///   (the integrated state is bit-identical: the right-hand side, RK4 and the
+///   quaternion use only IEEE-exact arithmetic and `sqrt`);
+/// - aarch64-linux (glibc's libm, like linux64) matches bit for bit: the
+///   trajectory and the continuation from linux64's state;
+/// - x86_64-windows may differ only in the Euler-angle outputs, which are
+///   computed from the quaternion with `atan2`/`asin` of the platform's libm
+///   (MinGW-w64's, not glibc's), and then by exactly 1 ulp; every other
+///   output is bit-identical.
 #[test]
 fn compare_platforms() {
     let Some(dir) = env_path("AMC_ROV_PLATFORM_COMPARE") else {
@@ -261,21 +330,23 @@ fn compare_platforms() {
     assert_eq!(reference.len(), STEPS + 1);
     let mut failures = Vec::new();
     for platform in OTHERS {
+        let libm_may_differ = platform == "x86_64-windows";
+        let check = |what: &str, d: &Difference, values: usize, failures: &mut Vec<String>| {
+            let line = format!("{platform}: {what}: {}", d.describe(values));
+            println!("{line}");
+            let explained = libm_may_differ && d.count == d.angles_one_ulp;
+            if d.count > 0 && !explained {
+                failures.push(line);
+            }
+        };
         let trajectory = from_bytes(&read(&dir.join(platform).join("trajectory.bin")));
-        let (max, count) = difference(&reference, &trajectory);
-        println!(
-            "{platform}: trajectory {} values, {count} differ from linux64 (max |diff| {max:e})",
-            reference.len() * 15
-        );
-        if count > 0 {
-            failures.push(format!(
-                "{platform} trajectory: {count} values differ, max {max:e}"
-            ));
-        }
+        let d = difference(&reference, &trajectory);
+        check("60 s trajectory", &d, reference.len() * 15, &mut failures);
+
         let state = read(&dir.join(platform).join("state.bin"));
         let same_state = state == reference_state;
         println!(
-            "{platform}: state at 30 s, {} bytes, {}",
+            "{platform}: state serialized at 30 s ({} bytes): {}",
             state.len(),
             if same_state {
                 "identical to linux64's"
@@ -284,14 +355,19 @@ fn compare_platforms() {
             }
         );
         if !same_state {
-            failures.push(format!("{platform} serialized state differs"));
+            failures.push(format!(
+                "{platform}: serialized state differs from linux64's"
+            ));
         }
+
         let continued = from_bytes(&read(&dir.join(platform).join("continued.bin")));
-        let (max, count) = difference(&reference[SAVE_AT..], &continued);
-        println!("{platform}: restored from linux64's state, 30 s on: {count} values differ (max {max:e})");
-        if count > 0 {
-            failures.push(format!("{platform} continuation: {count} values differ"));
-        }
+        let d = difference(&reference[SAVE_AT..], &continued);
+        check(
+            "restored from linux64's state, 30 s on",
+            &d,
+            continued.len() * 15,
+            &mut failures,
+        );
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }

@@ -57,6 +57,11 @@ enum Task {
         /// The directory packaged as the FMU's resources/ [default: ROOT/resources].
         #[arg(long, value_name = "DIR")]
         resources: Option<PathBuf>,
+        /// FMI 2.0 only: put the aarch64-linux library in binaries/linux64, where
+        /// fmpy 0.3, fmusim and the FMI Library look on 64-bit ARM Linux (an FMU
+        /// for aarch64 importers only; no x86_64-linux library then).
+        #[arg(long)]
+        aarch64_in_linux64: bool,
     },
     /// Write only the HTML documentation page generated from the model description.
     Docs {
@@ -115,10 +120,11 @@ fn run(task: Task) -> Result<()> {
             out,
             model_description,
             resources,
+            aarch64_in_linux64,
         } => {
             let md_path = model_description.unwrap_or(md_path);
             let resources = resources.unwrap_or_else(|| root.join("resources"));
-            package_fmu(&root, &md_path, &resources, &libs, out)
+            package_fmu(&root, &md_path, &resources, &libs, aarch64_in_linux64, out)
         }
         Task::Ssp { ssd, fmus, out } => package_ssp(&ssd, &fmus, &out),
         Task::Docs { out } => {
@@ -193,6 +199,7 @@ fn package_fmu(
     md_path: &Path,
     resources: &Path,
     libs: &[package::LibArg],
+    aarch64_in_linux64: bool,
     out: Option<PathBuf>,
 ) -> Result<()> {
     let md_bytes = std::fs::read(md_path)
@@ -220,9 +227,10 @@ fn package_fmu(
         libs
     };
     let mut binaries = Vec::new();
+    let placement = package::Placement::new(version, aarch64_in_linux64)?;
     for lib in package::by_platform(libs)? {
         binaries.push(package::Entry {
-            path: lib.platform.archive_path(version, &id),
+            path: placement.archive_path(lib.platform, &id)?,
             data: read_library(lib, version, &md.guid, md_path)?,
             executable: true,
         });

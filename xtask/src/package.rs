@@ -186,6 +186,47 @@ fn u32_at(bytes: &[u8], offset: usize) -> Option<u32> {
     Some(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
 }
 
+/// Where each platform's library goes in one FMU: the table's folder for
+/// its FMI version, except that an FMI 2.0 FMU for aarch64 importers only
+/// (`--aarch64-in-linux64`) puts the aarch64-linux library in `linux64`,
+/// the folder fmpy 0.3, fmusim and the FMI Library load from on any 64-bit
+/// Linux (docs/platforms.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Placement {
+    version: FmiVersion,
+    aarch64_in_linux64: bool,
+}
+
+impl Placement {
+    /// The placement for `version`; `aarch64_in_linux64` only exists in FMI 2.0.
+    pub fn new(version: FmiVersion, aarch64_in_linux64: bool) -> Result<Placement> {
+        if aarch64_in_linux64 && version != FmiVersion::Fmi2 {
+            return Err(TaskError::msg(
+                "--aarch64-in-linux64 is for FMI 2.0 FMUs: FMI 3.0 names aarch64-linux itself",
+            ));
+        }
+        Ok(Placement {
+            version,
+            aarch64_in_linux64,
+        })
+    }
+
+    /// The path of `platform`'s library in the FMU of model identifier `id`.
+    pub fn archive_path(&self, platform: &Platform, id: &str) -> Result<String> {
+        if !self.aarch64_in_linux64 {
+            return Ok(platform.archive_path(self.version, id));
+        }
+        match platform.tuple {
+            "aarch64-linux" => Ok(format!("binaries/linux64/{id}.{}", platform.extension)),
+            "x86_64-linux" => Err(TaskError::msg(
+                "--aarch64-in-linux64 puts the aarch64 library in binaries/linux64: \
+                 the x86_64-linux one cannot go there too",
+            )),
+            _ => Ok(platform.archive_path(self.version, id)),
+        }
+    }
+}
+
 /// One `--lib` argument: `PLATFORM=PATH` (a tuple or FMI 2.0 folder name of
 /// [`PLATFORMS`]), or a bare `PATH`, which means the x86-64 Linux library
 /// (what `--lib` meant before the FMUs carried more than one platform).
@@ -448,6 +489,31 @@ mod tests {
         assert_eq!(FmiVersion::parse("2.0").unwrap(), FmiVersion::Fmi2);
         assert_eq!(FmiVersion::parse("3.0.1").unwrap(), FmiVersion::Fmi3);
         assert!(FmiVersion::parse("1.0").is_err());
+    }
+
+    #[test]
+    fn aarch64_goes_in_linux64_only_when_asked_and_only_in_fmi2() {
+        let (x86, arm, win) = (
+            platform("x86_64-linux"),
+            platform("aarch64-linux"),
+            platform("win64"),
+        );
+        let normal = Placement::new(FmiVersion::Fmi2, false).unwrap();
+        assert_eq!(
+            normal.archive_path(arm, "m").unwrap(),
+            "binaries/aarch64-linux/m.so"
+        );
+        let arm_only = Placement::new(FmiVersion::Fmi2, true).unwrap();
+        assert_eq!(
+            arm_only.archive_path(arm, "m").unwrap(),
+            "binaries/linux64/m.so"
+        );
+        assert_eq!(
+            arm_only.archive_path(win, "m").unwrap(),
+            "binaries/win64/m.dll"
+        );
+        assert!(arm_only.archive_path(x86, "m").is_err());
+        assert!(Placement::new(FmiVersion::Fmi3, true).is_err());
     }
 
     #[test]
