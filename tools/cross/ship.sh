@@ -30,7 +30,9 @@ for row in "${rows[@]}"; do
     if [ "$target" = x86_64-unknown-linux-gnu ]; then
         built="$target_dir/release/$file"
     elif grep -qx "$target" <<<"$available"; then
+        t0="$(date +%s)"
         nice cargo build --release --quiet -p "$package" --lib --target "$target" >&2
+        echo "ship: $package for $target built in $(( $(date +%s) - t0 )) s" >&2
         built="$target_dir/$target/release/$file"
     else
         echo "ship: WARNING: no $platform binary in the $package FMU: the $target toolchain is" \
