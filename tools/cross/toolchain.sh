@@ -5,6 +5,8 @@
 #   toolchain.sh missing     print, per missing target, what is missing
 #   toolchain.sh install     install everything (Debian: apt-get, as root or
 #                            with sudo; rustup target add)
+# CROSS_SKIP="TARGET …" treats those targets as missing (a quicker local
+# `make test`, and how the skip path itself is tried).
 set -euo pipefail
 
 # Rust target, the tools it needs on PATH, the Debian packages providing them.
@@ -18,6 +20,10 @@ installed_targets() { rustup target list --installed 2>/dev/null || true; }
 # What target $1 lacks, space-separated (empty when complete).
 lacks() {
     local target="$1" var="tools_${1//-/_}" missing=()
+    if [[ " ${CROSS_SKIP:-} " == *" $target "* ]]; then
+        echo "(skipped by CROSS_SKIP)"
+        return
+    fi
     installed_targets | grep -qx "$target" || missing+=("rustup target $target")
     for tool in ${!var}; do
         command -v "$tool" >/dev/null 2>&1 || missing+=("$tool")
@@ -36,7 +42,11 @@ available)
 missing)
     for t in "${targets[@]}"; do
         m="$(lacks "$t")"
-        [ -n "$m" ] && echo "$t: missing $m"
+        case "$m" in
+        "") ;;
+        "(skipped"*) echo "$t: $m" ;;
+        *) echo "$t: missing $m" ;;
+        esac
     done
     true
     ;;
