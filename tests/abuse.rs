@@ -44,10 +44,28 @@ fn debug_build() -> bool {
 
 /// The hang threshold.
 fn hang_seconds() -> f64 {
-    HANG_SECONDS
+    HANG_SECONDS * time_scale()
 }
 /// A call still running after this long aborts the suite (a real hang).
 const WATCHDOG: Duration = Duration::from_secs(60);
+
+/// How much slower than native the library runs: `AMC_ROV_TIME_SCALE`, set
+/// only by `tools/cross/test.sh` for the aarch64 library under qemu's
+/// instruction-by-instruction emulation (there the 10^6-substep step takes
+/// 15-40 s on this shared 2-core machine); 1 otherwise. It scales the hang
+/// threshold and the watchdog, which bound "returns at all", nothing else.
+fn time_scale() -> f64 {
+    std::env::var("AMC_ROV_TIME_SCALE")
+        .ok()
+        .and_then(|v| v.parse::<u32>().ok())
+        .filter(|&f| f >= 1)
+        .map_or(1.0, f64::from)
+}
+
+/// The watchdog, scaled like the hang threshold.
+fn watchdog() -> Duration {
+    WATCHDOG.mul_f64(time_scale())
+}
 
 // ---------------------------------------------------------------------------
 // What a case expects and what it saw
@@ -552,10 +570,10 @@ impl Suite {
                 std::thread::sleep(Duration::from_millis(200));
                 let guard = watched.lock().unwrap_or_else(|p| p.into_inner());
                 if let Some((since, case)) = guard.as_ref() {
-                    if since.elapsed() > WATCHDOG {
+                    if since.elapsed() > watchdog() {
                         eprintln!(
                             "HANG: the call of case \"{case}\" has not returned after {} s",
-                            WATCHDOG.as_secs()
+                            watchdog().as_secs()
                         );
                         std::process::abort();
                     }
@@ -2718,8 +2736,9 @@ fn results_json(records: &[Record]) -> serde_json::Value {
     serde_json::json!({
         "library": library_path().display().to_string(),
         "build": if debug_build() { "debug" } else { "release" },
-        "hang_seconds": HANG_SECONDS,
-        "watchdog_seconds": WATCHDOG.as_secs(),
+        "hang_seconds": hang_seconds(),
+        "watchdog_seconds": watchdog().as_secs(),
+        "time_scale": time_scale(),
         "classes": classes,
         "summary": {
             "cases": records.len(),

@@ -18,10 +18,12 @@ target_dir="${CARGO_TARGET_DIR:-target}"
 ship="$target_dir/ship"
 available="$(bash tools/cross/toolchain.sh available)"
 
-# Rust target, platform (FMI 3.0 tuple), strip tool, library file name.
+# Rust target, platform (FMI 3.0 tuple), strip tool, library file name. The
+# DLL is stripped by its linker (.cargo/config.toml): binutils' strip would
+# put the time of stripping into its PE header.
 rows=(
     "x86_64-unknown-linux-gnu x86_64-linux strip lib$package.so"
-    "x86_64-pc-windows-gnu x86_64-windows x86_64-w64-mingw32-strip $package.dll"
+    "x86_64-pc-windows-gnu x86_64-windows true $package.dll"
     "aarch64-unknown-linux-gnu aarch64-linux aarch64-linux-gnu-strip lib$package.so"
 )
 args=()

@@ -66,7 +66,11 @@ for row in "${rows[@]}"; do
     fi
     echo "cross tests: $platform ($target)"
     t0="$(now)"
-    AMC_ROV_SO="$ship/$platform/$plant" AMC_ROV_PLATFORM_OUT="$results/$platform" \
+    # qemu emulates instruction by instruction: the abuse suite's hang bound
+    # (20 s natively, for a call that takes about 0.4 s) is scaled by 20 there.
+    scale=1
+    [ "$platform" = aarch64-linux ] && scale=20
+    AMC_ROV_TIME_SCALE="$scale" AMC_ROV_SO="$ship/$platform/$plant" AMC_ROV_PLATFORM_OUT="$results/$platform" \
         AMC_ROV_STATE_FROM="$results/x86_64-linux/state.bin" \
         run_counted "$platform" --target "$target" -p amc_rov_iv \
         --test c_api --test abuse --test state_machine --test platforms
