@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The cross-platform tests (`make test-platforms`, part of `make test`):
 #   - per cross target with its toolchain installed (toolchain.sh available):
-#     the C-API suites that load the FMU library (tests/c_api.rs,
+#     the C-API suites that load the FMU library (tests/c_api.rs, tests/model_exchange.rs,
 #     tests/abuse.rs, controller/tests/c_api.rs) against the stripped
 #     binaries the FMUs ship (target/ship/<platform>/, via AMC_ROV_SO), and
 #     the state-machine property tests, cross-compiled and run through
@@ -73,7 +73,7 @@ for row in "${rows[@]}"; do
     AMC_ROV_TIME_SCALE="$scale" AMC_ROV_SO="$ship/$platform/$plant" AMC_ROV_PLATFORM_OUT="$results/$platform" \
         AMC_ROV_STATE_FROM="$results/x86_64-linux/state.bin" \
         run_counted "$platform" --target "$target" -p amc_rov_iv \
-        --test c_api --test abuse --test state_machine --test platforms
+        --test c_api --test abuse --test state_machine --test model_exchange --test platforms
     AMC_ROV_SO="$ship/$platform/$controller" \
         run_counted "$platform" --target "$target" -p amc_rov_pid --test c_api
     seconds[$platform]="$(elapsed "$t0")"
