@@ -6,8 +6,11 @@
 use crate::physics::integrator::{SubstepError, MAX_SUBSTEPS};
 use crate::physics::model_exchange::Linearization;
 use crate::physics::vehicle::{StateVector, StepError, STATE_LEN};
-use crate::plant::{state_index, Plant, Snapshot, DEFAULT_TOLERANCE, SNAPSHOT_VALUES};
-use crate::variables::{IntParam, Output, RealVar, StrParam, GUID, MODEL_IDENTIFIER};
+use crate::plant::{Plant, Snapshot, DEFAULT_TOLERANCE, SNAPSHOT_VALUES};
+use crate::variables::{
+    Derivative, Input, IntParam, Output, RealVar, StrParam, GUID, MODEL_IDENTIFIER,
+    STATE_VALUE_REFERENCES,
+};
 use fmi_export::{Access, Model, StepFailure, VarType, Variable};
 use std::path::Path;
 
@@ -179,9 +182,7 @@ impl Model for Plant {
         if let Some(k) = d.iter().position(|v| !v.is_finite()) {
             return Err(format!(
                 "the derivative of state {} is not finite (check the parameters and the states)",
-                crate::variables::Derivative::ALL
-                    .get(k)
-                    .map_or("?", |v| v.name())
+                Derivative::ALL.get(k).map_or("?", |v| v.name())
             ));
         }
         for (slot, v) in dx.iter_mut().zip(d.iter()) {
@@ -208,46 +209,71 @@ impl Model for Plant {
     }
 }
 
-/// Which matrix row an unknown is: a state derivative (rows of `A`, `B`) or
-/// an output (rows of `C`, `D`).
-enum Row {
-    Derivative(usize),
-    Output(usize),
-}
+/// Value references below this have a slot in the lookup tables below (a
+/// larger one among the unknowns or knowns would fail to compile).
+const VR_TABLE_LEN: usize = 1024;
 
-/// Which matrix column a known is: a continuous state or an input.
-enum Column {
-    State(usize),
-    Input(usize),
-}
+/// Per value reference: 0 if it is not an unknown of a directional
+/// derivative, else 1 + its row in `[A B; C D]` (the 16 state derivatives,
+/// then the 15 outputs). A table, so that a call costs no search.
+const UNKNOWN_ROW: [u8; VR_TABLE_LEN] = {
+    let mut table = [0u8; VR_TABLE_LEN];
+    let mut i = 0;
+    while i < Derivative::ALL.len() {
+        table[Derivative::ALL[i].value_reference() as usize] = (1 + i) as u8;
+        i += 1;
+    }
+    let mut i = 0;
+    while i < Output::ALL.len() {
+        table[Output::ALL[i].value_reference() as usize] = (1 + STATE_LEN + i) as u8;
+        i += 1;
+    }
+    table
+};
+
+/// Per value reference: 0 if it is not a known, else 1 + its column in
+/// `[A B; C D]` (the 16 continuous states, then the 6 inputs).
+const KNOWN_COLUMN: [u8; VR_TABLE_LEN] = {
+    let mut table = [0u8; VR_TABLE_LEN];
+    let mut i = 0;
+    while i < STATE_VALUE_REFERENCES.len() {
+        table[STATE_VALUE_REFERENCES[i] as usize] = (1 + i) as u8;
+        i += 1;
+    }
+    let mut i = 0;
+    while i < Input::ALL.len() {
+        table[Input::ALL[i].value_reference() as usize] = (1 + STATE_LEN + i) as u8;
+        i += 1;
+    }
+    table
+};
 
 /// `∂unknown/∂known` from the plant's Jacobians, by value reference.
 fn partial(lin: &Linearization, unknown: u32, known: u32) -> Result<f64, String> {
-    let row = match RealVar::from_value_reference(unknown) {
-        Some(RealVar::Derivative(d)) => Row::Derivative(d.index()),
-        Some(RealVar::Output(o)) => Row::Output(o.index()),
-        other => {
-            return Err(format!(
-                "value reference {unknown} ({}) is not an unknown of a directional derivative: those are the state derivatives der(...) and the outputs",
-                other.map_or("no Real variable", |v| v.name())
-            ))
-        }
+    let slot = |table: &[u8; VR_TABLE_LEN], vr: u32| {
+        usize::try_from(vr)
+            .ok()
+            .and_then(|i| table.get(i))
+            .and_then(|&k| usize::from(k).checked_sub(1))
     };
-    let column = match (RealVar::from_value_reference(known), state_index(known)) {
-        (_, Some(k)) => Column::State(k),
-        (Some(RealVar::Input(i)), None) => Column::Input(i.index()),
-        (other, None) => {
-            return Err(format!(
-                "value reference {known} ({}) is not a known of a directional derivative: those are the continuous states and the inputs",
-                other.map_or("no Real variable", |v| v.name())
-            ))
-        }
+    let name = |vr: u32| RealVar::from_value_reference(vr).map_or("no Real variable", |v| v.name());
+    let Some(row) = slot(&UNKNOWN_ROW, unknown) else {
+        return Err(format!(
+            "value reference {unknown} ({}) is not an unknown of a directional derivative: those are the state derivatives der(...) and the outputs",
+            name(unknown)
+        ));
     };
-    let value = match (row, column) {
-        (Row::Derivative(r), Column::State(c)) => lin.a.get((r, c)),
-        (Row::Derivative(r), Column::Input(c)) => lin.b.get((r, c)),
-        (Row::Output(r), Column::State(c)) => lin.c.get((r, c)),
-        (Row::Output(r), Column::Input(c)) => lin.d.get((r, c)),
+    let Some(column) = slot(&KNOWN_COLUMN, known) else {
+        return Err(format!(
+            "value reference {known} ({}) is not a known of a directional derivative: those are the continuous states and the inputs",
+            name(known)
+        ));
+    };
+    let value = match (row.checked_sub(STATE_LEN), column.checked_sub(STATE_LEN)) {
+        (None, None) => lin.a.get((row, column)),
+        (None, Some(c)) => lin.b.get((row, c)),
+        (Some(r), None) => lin.c.get((r, column)),
+        (Some(r), Some(c)) => lin.d.get((r, c)),
     }
     .copied()
     .unwrap_or(0.0);
@@ -255,10 +281,9 @@ fn partial(lin: &Linearization, unknown: u32, known: u32) -> Result<f64, String>
         Ok(value)
     } else {
         Err(format!(
-            "the derivative of {} with respect to {} is not defined here ({}; at θ = ±90° the Euler-angle outputs are singular)",
-            RealVar::from_value_reference(unknown).map_or("?", |v| v.name()),
-            RealVar::from_value_reference(known).map_or("?", |v| v.name()),
-            value
+            "the derivative of {} with respect to {} is not defined here ({value}; at θ = ±90° the Euler-angle outputs are singular)",
+            name(unknown),
+            name(known),
         ))
     }
 }

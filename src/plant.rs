@@ -13,7 +13,7 @@ use crate::physics::vehicle::{
 };
 use crate::variables::{
     Input, Inputs, IntParam, IntParameters, Local, Output, OutputValues, Param, Parameters,
-    RealVar, StrParam, STATE_VALUE_REFERENCES,
+    RealVar, StrParam,
 };
 use nalgebra::Vector3;
 use std::fmt;
@@ -550,9 +550,3 @@ impl Plant {
 
 /// Smallest quaternion norm [`Plant::set_continuous_states`] accepts.
 pub const MIN_QUATERNION_NORM: f64 = 1e-3;
-
-/// The position in the [`StateVector`] of the continuous state with value
-/// reference `vr`.
-pub fn state_index(vr: u32) -> Option<usize> {
-    STATE_VALUE_REFERENCES.iter().position(|&s| s == vr)
-}
