@@ -23,7 +23,9 @@
 //! it was; a failed computation puts the instance in the `Error` state, from
 //! which `fmi2SetFMUstate` or `fmi2Reset` recover.
 
+mod core;
 pub mod fmi2;
+pub mod fmi3;
 mod logger;
 mod model;
 mod serialize;

@@ -1,12 +1,68 @@
-//! Messages to the importer's `logger` callback.
+//! Messages to the importer's logger callback, for every FMI version.
 //!
-//! Messages are formatted completely in Rust; every `%` is doubled because
-//! the standard lets importers treat the message as a printf format. Errors
-//! and warnings always reach the logger (when one was given); debug messages
-//! (`logCalls`) only with logging on and the category enabled.
+//! Messages are formatted completely in Rust. FMI 2.0's `fmi2CallbackLogger`
+//! takes the instance name and treats the message as a printf format, so
+//! every `%` is doubled for it; FMI 3.0's `fmi3LogMessageCallback` takes
+//! neither (the message is plain text). Errors and warnings always reach the
+//! logger (when one was given); debug messages (`logCalls`) only with
+//! logging on and the category enabled.
 
 use crate::fmi2::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
+use crate::fmi3::types::{fmi3InstanceEnvironment, fmi3LogMessageCallback, fmi3Status};
 use std::ffi::{CStr, CString};
+
+/// The outcome of a call, the same five values in FMI 2.0 and 3.0
+/// (`OK`, `Warning`, `Discard`, `Error`, `Fatal`, numbered 0 to 4 in both).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    /// All well.
+    Ok,
+    /// Done, but something was questionable (logged).
+    Warning,
+    /// Not done as asked; the importer may retry differently.
+    Discard,
+    /// Refused or failed (logged).
+    Error,
+    /// The instance is irreparably corrupted.
+    Fatal,
+}
+
+impl From<fmi2Status> for Status {
+    /// `fmi2Pending` is never logged (steps are synchronous); it maps to `Ok`.
+    fn from(status: fmi2Status) -> Status {
+        match status {
+            fmi2Status::fmi2OK | fmi2Status::fmi2Pending => Status::Ok,
+            fmi2Status::fmi2Warning => Status::Warning,
+            fmi2Status::fmi2Discard => Status::Discard,
+            fmi2Status::fmi2Error => Status::Error,
+            fmi2Status::fmi2Fatal => Status::Fatal,
+        }
+    }
+}
+
+impl From<Status> for fmi2Status {
+    fn from(status: Status) -> fmi2Status {
+        match status {
+            Status::Ok => fmi2Status::fmi2OK,
+            Status::Warning => fmi2Status::fmi2Warning,
+            Status::Discard => fmi2Status::fmi2Discard,
+            Status::Error => fmi2Status::fmi2Error,
+            Status::Fatal => fmi2Status::fmi2Fatal,
+        }
+    }
+}
+
+impl From<Status> for fmi3Status {
+    fn from(status: Status) -> fmi3Status {
+        match status {
+            Status::Ok => fmi3Status::fmi3OK,
+            Status::Warning => fmi3Status::fmi3Warning,
+            Status::Discard => fmi3Status::fmi3Discard,
+            Status::Error => fmi3Status::fmi3Error,
+            Status::Fatal => fmi3Status::fmi3Fatal,
+        }
+    }
+}
 
 /// A log category of `<LogCategories>`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -49,12 +105,12 @@ impl Category {
     }
 
     /// The category of a message with this status.
-    pub fn for_status(status: fmi2Status) -> Category {
+    pub fn for_status(status: Status) -> Category {
         match status {
-            fmi2Status::fmi2Warning | fmi2Status::fmi2Discard => Category::Warning,
-            fmi2Status::fmi2Error => Category::Error,
-            fmi2Status::fmi2Fatal => Category::Fatal,
-            fmi2Status::fmi2OK | fmi2Status::fmi2Pending => Category::Calls,
+            Status::Warning | Status::Discard => Category::Warning,
+            Status::Error => Category::Error,
+            Status::Fatal => Category::Fatal,
+            Status::Ok => Category::Calls,
         }
     }
 
@@ -82,12 +138,28 @@ pub const LOG_CATEGORIES: [&str; 4] = [
     Category::Calls.name(),
 ];
 
+/// Where the messages go: the importer's callback of one FMI version.
+#[derive(Debug)]
+enum Sink {
+    /// No callback was given.
+    Nowhere,
+    /// `fmi2CallbackLogger(env, instanceName, status, category, format, ...)`.
+    Fmi2 {
+        callback: crate::fmi2::types::fmi2LoggerFunction,
+        environment: fmi2ComponentEnvironment,
+        instance_name: CString,
+    },
+    /// `fmi3LogMessageCallback(env, status, category, message)`.
+    Fmi3 {
+        callback: crate::fmi3::types::fmi3LogMessageFunction,
+        environment: fmi3InstanceEnvironment,
+    },
+}
+
 /// The logger of one instance.
 #[derive(Debug)]
 pub struct Logger {
-    callback: fmi2CallbackLogger,
-    environment: fmi2ComponentEnvironment,
-    instance_name: CString,
+    sink: Sink,
     enabled: [bool; 4],
 }
 
@@ -103,23 +175,50 @@ fn to_c_message(text: &str) -> CString {
 }
 
 impl Logger {
-    /// A logger for an instance; `logging_on` enables every category.
-    pub fn new(
+    /// A logger calling an FMI 2.0 importer's `logger`; `logging_on` enables
+    /// every category.
+    pub fn fmi2(
         callback: fmi2CallbackLogger,
         environment: fmi2ComponentEnvironment,
         instance_name: &str,
         logging_on: bool,
     ) -> Logger {
+        let sink = match callback {
+            Some(callback) => Sink::Fmi2 {
+                callback,
+                environment,
+                instance_name: to_c_string(instance_name),
+            },
+            None => Sink::Nowhere,
+        };
         Logger {
-            callback,
-            environment,
-            instance_name: to_c_string(instance_name),
+            sink,
             enabled: [logging_on; 4],
         }
     }
 
-    /// `fmi2SetDebugLogging`: with no categories, all of them; unknown names
-    /// are returned as an error and change nothing.
+    /// A logger calling an FMI 3.0 importer's `logMessage`; `logging_on`
+    /// enables every category.
+    pub fn fmi3(
+        callback: fmi3LogMessageCallback,
+        environment: fmi3InstanceEnvironment,
+        logging_on: bool,
+    ) -> Logger {
+        let sink = match callback {
+            Some(callback) => Sink::Fmi3 {
+                callback,
+                environment,
+            },
+            None => Sink::Nowhere,
+        };
+        Logger {
+            sink,
+            enabled: [logging_on; 4],
+        }
+    }
+
+    /// `fmi2SetDebugLogging` / `fmi3SetDebugLogging`: with no categories,
+    /// all of them; unknown names are returned as an error and change nothing.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
         let mut enabled = self.enabled;
         if categories.is_empty() {
@@ -142,31 +241,58 @@ impl Logger {
 
     /// Whether debug messages of this category would be passed on.
     pub fn debug_enabled(&self, category: Category) -> bool {
-        self.callback.is_some() && self.enabled.get(category.index()).copied().unwrap_or(false)
+        !matches!(self.sink, Sink::Nowhere)
+            && self.enabled.get(category.index()).copied().unwrap_or(false)
     }
 
     /// Passes one message to the importer. Errors and warnings always go
     /// through; `logCalls` messages only when enabled.
-    pub fn log(&self, status: fmi2Status, text: &str) {
+    pub fn log(&self, status: impl Into<Status>, text: &str) {
+        let status = status.into();
         let category = Category::for_status(status);
         if category == Category::Calls && !self.debug_enabled(category) {
             return;
         }
-        if let Some(callback) = self.callback {
-            let message = to_c_message(text);
-            // SAFETY: `callback` is the importer's logger, given to
-            // fmi2Instantiate with the standard's signature; every pointer we
-            // pass is a valid NUL-terminated string that outlives the call,
-            // and the message has no unescaped `%`, so no variadic argument
-            // is read.
-            unsafe {
-                callback(
-                    self.environment,
-                    self.instance_name.as_ptr(),
-                    status,
-                    category.c_name().as_ptr(),
-                    message.as_ptr(),
-                )
+        match &self.sink {
+            Sink::Nowhere => {}
+            Sink::Fmi2 {
+                callback,
+                environment,
+                instance_name,
+            } => {
+                let message = to_c_message(text);
+                // SAFETY: `callback` is the importer's logger, given to
+                // fmi2Instantiate with the standard's signature; every pointer we
+                // pass is a valid NUL-terminated string that outlives the call,
+                // and the message has no unescaped `%`, so no variadic argument
+                // is read.
+                unsafe {
+                    callback(
+                        *environment,
+                        instance_name.as_ptr(),
+                        status.into(),
+                        category.c_name().as_ptr(),
+                        message.as_ptr(),
+                    )
+                }
+            }
+            Sink::Fmi3 {
+                callback,
+                environment,
+            } => {
+                let message = to_c_string(text);
+                // SAFETY: `callback` is the importer's logMessage, given to
+                // fmi3Instantiate… with the standard's (non-variadic)
+                // signature; both strings are valid and NUL-terminated for
+                // the duration of the call.
+                unsafe {
+                    callback(
+                        *environment,
+                        status.into(),
+                        category.c_name().as_ptr(),
+                        message.as_ptr(),
+                    )
+                }
             }
         }
     }

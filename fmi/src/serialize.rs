@@ -9,23 +9,34 @@
 //! | 8 | the model's [`Model::STATE_MAGIC`] |
 //! | 4 | envelope format version (1) |
 //! | 4 | CRC-32 of the model GUID (a state of another model is refused) |
-//! | 4 | machine-state code |
+//! | 4 | machine-state code ([`MachineCode`]: FMI 2.0 states 1–7, FMI 3.0 states from 101) |
 //! | n | the model's encoding of its snapshot |
 //! | 4 | CRC-32 of everything before |
 
-use crate::fmi2::machine::MachineState;
 use crate::model::Model;
 
 const VERSION: u32 = 1;
 const HEADER: usize = 8 + 3 * 4;
 
+/// A calling-sequence state as it is stored in a serialized FMU state.
+/// The codes of different FMI versions do not overlap, so a state saved
+/// through one version's API is refused by the other's.
+pub trait MachineCode: Copy + std::fmt::Debug + PartialEq {
+    /// Stable numeric code.
+    fn code(self) -> u32;
+    /// The state with this code, if it is one of this version's.
+    fn from_code(code: u32) -> Option<Self>;
+    /// Whether the model has been initialized in this state.
+    fn is_initialized(self) -> bool;
+}
+
 /// What an FMU state holds: the model's snapshot and the calling-sequence state.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SavedState<S> {
+pub struct SavedState<S, T> {
     /// The model's values.
     pub snapshot: S,
     /// The instance's state when it was saved.
-    pub machine: MachineState,
+    pub machine: T,
 }
 
 fn guid_tag<M: Model>() -> u32 {
@@ -33,8 +44,8 @@ fn guid_tag<M: Model>() -> u32 {
 }
 
 /// The complete serialized bytes of `state`.
-pub fn to_bytes<M: Model>(state: &SavedState<M::Snapshot>) -> Vec<u8> {
-    let mut bytes = Vec::with_capacity(size::<M>(state));
+pub fn to_bytes<M: Model, T: MachineCode>(state: &SavedState<M::Snapshot, T>) -> Vec<u8> {
+    let mut bytes = Vec::with_capacity(size::<M, T>(state));
     bytes.extend_from_slice(&M::STATE_MAGIC);
     for word in [VERSION, guid_tag::<M>(), state.machine.code()] {
         bytes.extend_from_slice(&word.to_le_bytes());
@@ -46,14 +57,17 @@ pub fn to_bytes<M: Model>(state: &SavedState<M::Snapshot>) -> Vec<u8> {
 }
 
 /// The size in bytes of `state` serialized.
-pub fn size<M: Model>(state: &SavedState<M::Snapshot>) -> usize {
+pub fn size<M: Model, T: MachineCode>(state: &SavedState<M::Snapshot, T>) -> usize {
     HEADER + M::encoded_len(&state.snapshot) + 4
 }
 
 /// Writes `state` into `out`, which must be exactly as long as the state's
 /// serialized size (`fmi2SerializedFMUstateSize`) or longer.
-pub fn serialize<M: Model>(state: &SavedState<M::Snapshot>, out: &mut [u8]) -> Result<(), String> {
-    let bytes = to_bytes::<M>(state);
+pub fn serialize<M: Model, T: MachineCode>(
+    state: &SavedState<M::Snapshot, T>,
+    out: &mut [u8],
+) -> Result<(), String> {
+    let bytes = to_bytes::<M, T>(state);
     let len = out.len();
     let out = out.get_mut(..bytes.len()).ok_or_else(|| {
         format!(
@@ -72,7 +86,9 @@ fn word(bytes: &[u8], at: usize) -> Option<u32> {
 
 /// Reads a state written by [`serialize`], refusing anything truncated,
 /// corrupted, of another envelope version or of another model.
-pub fn deserialize<M: Model>(bytes: &[u8]) -> Result<SavedState<M::Snapshot>, String> {
+pub fn deserialize<M: Model, T: MachineCode>(
+    bytes: &[u8],
+) -> Result<SavedState<M::Snapshot, T>, String> {
     if bytes.len() < HEADER + 4 {
         return Err(format!(
             "the serialized state has {} bytes, fewer than the {} of an empty envelope",
@@ -101,7 +117,7 @@ pub fn deserialize<M: Model>(bytes: &[u8]) -> Result<SavedState<M::Snapshot>, St
         return Err("the serialized state belongs to another model (GUID differs)".to_string());
     }
     let machine = word(bytes, 16)
-        .and_then(MachineState::from_code)
+        .and_then(T::from_code)
         .ok_or_else(|| "the serialized state has an unknown machine state".to_string())?;
     let snapshot = M::decode(bytes.get(HEADER..body).unwrap_or(&[]))?;
     Ok(SavedState { snapshot, machine })
@@ -111,6 +127,7 @@ pub fn deserialize<M: Model>(bytes: &[u8]) -> Result<SavedState<M::Snapshot>, St
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
+    use crate::fmi2::machine::MachineState;
     use crate::model::{StepFailure, VarType, Variable};
     use std::path::Path;
 
@@ -172,7 +189,7 @@ mod tests {
         }
     }
 
-    fn sample() -> SavedState<f64> {
+    fn sample() -> SavedState<f64, MachineState> {
         SavedState {
             snapshot: 0.375,
             machine: MachineState::StepComplete,
@@ -181,29 +198,32 @@ mod tests {
 
     #[test]
     fn round_trip_is_exact() {
-        let bytes = to_bytes::<Doubler>(&sample());
+        let bytes = to_bytes::<Doubler, MachineState>(&sample());
         assert_eq!(bytes.len(), HEADER + 8 + 4);
-        assert_eq!(size::<Doubler>(&sample()), bytes.len());
-        assert_eq!(deserialize::<Doubler>(&bytes).unwrap(), sample());
+        assert_eq!(size::<Doubler, MachineState>(&sample()), bytes.len());
+        assert_eq!(
+            deserialize::<Doubler, MachineState>(&bytes).unwrap(),
+            sample()
+        );
         let mut short = vec![0u8; bytes.len() - 1];
-        assert!(serialize::<Doubler>(&sample(), &mut short).is_err());
+        assert!(serialize::<Doubler, MachineState>(&sample(), &mut short).is_err());
     }
 
     #[test]
     fn every_single_bit_flip_and_truncation_is_refused() {
-        let bytes = to_bytes::<Doubler>(&sample());
+        let bytes = to_bytes::<Doubler, MachineState>(&sample());
         for i in 0..bytes.len() {
             for bit in 0..8 {
                 let mut bad = bytes.clone();
                 bad[i] ^= 1 << bit;
                 assert!(
-                    deserialize::<Doubler>(&bad).is_err(),
+                    deserialize::<Doubler, MachineState>(&bad).is_err(),
                     "flip of bit {bit} in byte {i} accepted"
                 );
             }
         }
         for n in 0..bytes.len() {
-            assert!(deserialize::<Doubler>(&bytes[..n]).is_err());
+            assert!(deserialize::<Doubler, MachineState>(&bytes[..n]).is_err());
         }
     }
 }

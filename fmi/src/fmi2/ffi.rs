@@ -178,7 +178,7 @@ pub unsafe fn fmi2SetDebugLogging<M: Model>(
 unsafe fn log_without_instance(functions: *const fmi2CallbackFunctions, name: &str, text: &str) {
     // SAFETY: NULL or a valid callback struct by the caller's contract.
     if let Some(f) = unsafe { functions.as_ref() } {
-        Logger::new(f.logger, f.componentEnvironment, name, true).log(fmi2Error, text);
+        Logger::fmi2(f.logger, f.componentEnvironment, name, true).log(fmi2Error, text);
     }
 }
 

@@ -12,16 +12,15 @@
 //!   state, from which `fmi2SetFMUstate` (to a state saved earlier) or
 //!   `fmi2Reset` recover.
 
+use crate::core::{Checked, Core};
 use crate::fmi2::machine::{Call, MachineState};
 use crate::fmi2::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
-use crate::logger::{Category, Logger};
-use crate::model::{Access, Model, StepFailure, VarType, Variable};
-use crate::serialize::{self, SavedState};
-use std::collections::HashMap;
+use crate::logger::Logger;
+use crate::model::{Access, Model, StepFailure, Variable};
 use std::ffi::CString;
 use std::path::PathBuf;
 
-use fmi2Status::{fmi2Discard, fmi2Error, fmi2OK, fmi2Warning};
+use fmi2Status::{fmi2Discard, fmi2Error, fmi2OK};
 
 /// Relative part of the tolerance on `currentCommunicationPoint`: a time
 /// within a thousandth of the step of the FMU's time is the same point.
@@ -32,14 +31,17 @@ const TIME_SLACK_ULPS: f64 = 64.0;
 /// An FMU instance of model `M`.
 #[derive(Debug)]
 pub struct Instance<M: Model> {
-    logger: Logger,
+    core: Core<M, MachineState>,
     state: MachineState,
-    model: M,
     stop_time: Option<f64>,
-    resources: Option<PathBuf>,
-    /// Strings handed out by `fmi2GetString`, valid until its next call.
-    strings: Vec<CString>,
-    saved: HashMap<usize, Box<SavedState<M::Snapshot>>>,
+}
+
+/// `fmi2Error` for a refusal (already logged), the status itself otherwise.
+fn status<T>(result: Checked<T>, ok: impl FnOnce(T) -> fmi2Status) -> fmi2Status {
+    match result {
+        Ok(value) => ok(value),
+        Err(_) => fmi2Error,
+    }
 }
 
 impl<M: Model> Instance<M> {
@@ -52,29 +54,28 @@ impl<M: Model> Instance<M> {
         resources: Option<PathBuf>,
     ) -> Instance<M> {
         Instance {
-            logger: Logger::new(callback, environment, name, logging_on),
+            core: Core::new(
+                Logger::fmi2(callback, environment, name, logging_on),
+                resources,
+            ),
             state: MachineState::Instantiated,
-            model: M::new(),
             stop_time: None,
-            resources,
-            strings: Vec::new(),
-            saved: HashMap::new(),
         }
     }
 
     /// The instance's logger.
     pub fn logger(&self) -> &Logger {
-        &self.logger
+        &self.core.logger
     }
 
     /// Logs a message for `call` with `status`.
     pub fn log(&self, call: Call, status: fmi2Status, text: &str) {
-        self.logger.log(status, &format!("{}: {text}", call.name()));
+        self.core.log(call.name(), status.into(), text);
     }
 
     /// Logs a refusal and returns `fmi2Error`.
     pub fn refuse(&self, call: Call, why: &str) -> fmi2Status {
-        self.log(call, fmi2Error, why);
+        self.core.refuse(call.name(), why);
         fmi2Error
     }
 
@@ -100,19 +101,12 @@ impl<M: Model> Instance<M> {
     }
 
     fn finish(&self, call: Call, warnings: &[String]) -> fmi2Status {
-        for w in warnings {
-            self.log(call, fmi2Warning, w);
-        }
-        if warnings.is_empty() {
-            fmi2OK
-        } else {
-            fmi2Warning
-        }
+        self.core.finish(call.name(), warnings).into()
     }
 
     /// `fmi2SetDebugLogging`.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> fmi2Status {
-        match self.logger.set_debug_logging(on, categories) {
+        match self.core.logger.set_debug_logging(on, categories) {
             Ok(()) => fmi2OK,
             Err(why) => self.refuse(Call::SetDebugLogging, &why),
         }
@@ -146,7 +140,7 @@ impl<M: Model> Instance<M> {
                 );
             }
         }
-        self.model.setup_experiment(start, tolerance);
+        self.core.model.setup_experiment(start, tolerance);
         self.stop_time = stop;
         fmi2OK
     }
@@ -161,7 +155,7 @@ impl<M: Model> Instance<M> {
     /// initial state; invalid parameters are refused (the instance stays in
     /// initialization mode so they can be corrected).
     pub fn exit_initialization_mode(&mut self) -> fmi2Status {
-        match self.model.initialize(self.resources.as_deref()) {
+        match self.core.model.initialize(self.core.resources.as_deref()) {
             Ok(warnings) => {
                 self.state = MachineState::StepComplete;
                 self.finish(Call::ExitInitializationMode, &warnings)
@@ -179,39 +173,19 @@ impl<M: Model> Instance<M> {
     /// `fmi2Reset`: back to `Instantiated` with every start value restored.
     /// Saved FMU states stay valid.
     pub fn reset(&mut self) -> fmi2Status {
-        self.model = M::new();
+        self.core.model = M::new();
         self.stop_time = None;
         self.state = MachineState::Instantiated;
         fmi2OK
     }
 
-    /// The variable of type `kind` behind `vr`, or a logged refusal.
-    fn lookup(&self, call: Call, kind: VarType, vr: u32) -> Result<Variable, fmi2Status> {
-        M::variable(kind, vr).ok_or_else(|| {
-            self.refuse(
-                call,
-                &format!(
-                    "unknown value reference {vr} (no {} variable has it)",
-                    kind.name()
-                ),
-            )
-        })
-    }
-
-    /// Checks every value reference of a call before anything is done.
-    fn lookup_all(&self, call: Call, kind: VarType, vrs: &[u32]) -> Result<(), fmi2Status> {
-        for &vr in vrs {
-            self.lookup(call, kind, vr)?;
-        }
-        Ok(())
-    }
-
     /// Whether `var` may be set in the current state, per the FMI 2.0 rules
     /// for its causality, variability and initial attribute.
-    fn check_settable(&self, var: Variable) -> Result<(), String> {
-        match var.access {
+    fn settable(state: MachineState) -> impl Fn(Variable) -> Result<(), String> {
+        move |var| {
+            match var.access {
             Access::Input | Access::TunableParameter => Ok(()),
-            _ if !self.state.is_initialized() && var.access != Access::CalculatedOutput => Ok(()),
+            _ if !state.is_initialized() && var.access != Access::CalculatedOutput => Ok(()),
             Access::FixedParameter => Err(format!(
                 "parameter {} is fixed and cannot be set after initialization",
                 var.name
@@ -225,50 +199,19 @@ impl<M: Model> Instance<M> {
                 var.name
             )),
         }
-    }
-
-    /// Checks every value reference of a setter before anything is set:
-    /// known, settable now, and whatever `value_ok(i, variable)` adds for the
-    /// `i`-th value (`Err` names the problem). The logged refusal of the
-    /// first bad one, or `Ok`.
-    fn check_settable_all(
-        &self,
-        call: Call,
-        kind: VarType,
-        vrs: &[u32],
-        mut value_ok: impl FnMut(usize, Variable) -> Result<(), String>,
-    ) -> Result<(), fmi2Status> {
-        for (i, &vr) in vrs.iter().enumerate() {
-            let var = self.lookup(call, kind, vr)?;
-            if let Err(why) = self.check_settable(var).and_then(|()| value_ok(i, var)) {
-                return Err(self.refuse(call, &why));
-            }
         }
-        Ok(())
-    }
-
-    /// A typed getter: all value references are checked before anything is
-    /// written, then `get` reads each.
-    fn read<T>(
-        &self,
-        call: Call,
-        kind: VarType,
-        vrs: &[u32],
-        values: &mut [T],
-        get: impl Fn(&M, u32) -> T,
-    ) -> fmi2Status {
-        if let Err(status) = self.lookup_all(call, kind, vrs) {
-            return status;
-        }
-        for (slot, &vr) in values.iter_mut().zip(vrs) {
-            *slot = get(&self.model, vr);
-        }
-        fmi2OK
     }
 
     /// `fmi2GetReal`.
     pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> fmi2Status {
-        self.read(Call::GetReal, VarType::Real, vrs, values, M::get_real)
+        let result = self.core.read(
+            Call::GetReal.name(),
+            crate::model::VarType::Real,
+            vrs,
+            values,
+            M::get_real,
+        );
+        status(result, |()| fmi2OK)
     }
 
     /// `fmi2SetReal`: every value is checked first (value reference, whether
@@ -276,117 +219,66 @@ impl<M: Model> Instance<M> {
     /// Parameter changes after initialization are validated and applied
     /// atomically on a trial copy of the model.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
-        let call = Call::SetReal;
-        let mut any_parameter = false;
-        let checked = self.check_settable_all(call, VarType::Real, vrs, |i, var| {
-            let value = values.get(i).copied().unwrap_or(f64::NAN);
-            any_parameter |= var.access == Access::TunableParameter;
-            if value.is_finite() {
-                Ok(())
-            } else {
-                Err(format!(
-                    "{} = {value} is not a finite number; the previous value is kept",
-                    var.name
-                ))
-            }
-        });
-        if let Err(status) = checked {
-            return status;
-        }
-        let mut warnings = Vec::new();
-        if any_parameter && self.state.is_initialized() {
-            let mut trial = self.model.clone();
-            for (&vr, &value) in vrs.iter().zip(values) {
-                match trial.set_real(vr, value) {
-                    Ok(w) => warnings.extend(w),
-                    Err(e) => {
-                        return self.refuse(call, &format!("{e}; the previous values are kept"))
-                    }
-                }
-            }
-            self.model = trial;
-        } else {
-            for (&vr, &value) in vrs.iter().zip(values) {
-                match self.model.set_real(vr, value) {
-                    Ok(w) => warnings.extend(w),
-                    Err(e) => return self.refuse(call, &e),
-                }
-            }
-        }
-        self.finish(call, &warnings)
+        let result = self.core.set_real(
+            Call::SetReal.name(),
+            vrs,
+            values,
+            Self::settable(self.state),
+            self.state.is_initialized(),
+        );
+        status(result, fmi2Status::from)
     }
 
     /// `fmi2GetInteger`.
     pub fn get_integer(&self, vrs: &[u32], values: &mut [i32]) -> fmi2Status {
-        self.read(
-            Call::GetInteger,
-            VarType::Integer,
+        let result = self.core.read(
+            Call::GetInteger.name(),
+            crate::model::VarType::Integer,
             vrs,
             values,
             M::get_integer,
-        )
+        );
+        status(result, |()| fmi2OK)
     }
 
     /// `fmi2SetInteger`: fixed Integer parameters only before
     /// initialization; values are checked at `fmi2ExitInitializationMode`.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> fmi2Status {
-        if let Err(status) =
-            self.check_settable_all(Call::SetInteger, VarType::Integer, vrs, |_, _| Ok(()))
-        {
-            return status;
-        }
-        for (&vr, &value) in vrs.iter().zip(values) {
-            self.model.set_integer(vr, value);
-        }
-        fmi2OK
+        let result = self.core.set_integer(
+            Call::SetInteger.name(),
+            vrs,
+            values,
+            Self::settable(self.state),
+        );
+        status(result, |()| fmi2OK)
     }
 
     /// `fmi2GetString`: the returned strings stay valid until the next call.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<&[CString], fmi2Status> {
-        self.lookup_all(Call::GetString, VarType::String, vrs)?;
-        self.strings = vrs
-            .iter()
-            .map(|&vr| {
-                CString::new(self.model.get_string(vr).replace('\0', "")).unwrap_or_default()
-            })
-            .collect();
-        Ok(&self.strings)
+        self.core
+            .get_string(Call::GetString.name(), vrs)
+            .map_err(|_| fmi2Error)
     }
 
     /// `fmi2SetString`: fixed String parameters only before initialization;
     /// NULL values are refused; the values are checked (and files read) at
     /// `fmi2ExitInitializationMode`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[Option<String>]) -> fmi2Status {
-        let checked =
-            self.check_settable_all(Call::SetString, VarType::String, vrs, |i, var| match values
-                .get(i)
-            {
-                Some(Some(_)) => Ok(()),
-                _ => Err(format!("the value for {} is NULL", var.name)),
-            });
-        if let Err(status) = checked {
-            return status;
-        }
-        for (&vr, value) in vrs.iter().zip(values) {
-            if let Some(v) = value {
-                self.model.set_string(vr, v);
-            }
-        }
-        fmi2OK
+        let result = self.core.set_string(
+            Call::SetString.name(),
+            vrs,
+            values,
+            Self::settable(self.state),
+        );
+        status(result, |()| fmi2OK)
     }
 
     /// Refuses any Boolean value reference: the models have no Boolean variables.
     pub fn no_boolean_variables(&self, call: Call, vrs: &[u32]) -> fmi2Status {
-        match vrs.first() {
-            None => fmi2OK,
-            Some(vr) => self.refuse(
-                call,
-                &format!(
-                    "value reference {vr} is not a Boolean variable (this model has no Boolean variables: {})",
-                    M::VARIABLES_SUMMARY
-                ),
-            ),
-        }
+        status(
+            self.core.no_variables_of_type(call.name(), "Boolean", vrs),
+            |()| fmi2OK,
+        )
     }
 
     /// `fmi2DoStep`. The importer's time may differ from ours by rounding
@@ -400,7 +292,7 @@ impl<M: Model> Instance<M> {
                 &format!("communicationStepSize = {step} must be a positive finite number"),
             );
         }
-        let now = self.model.time();
+        let now = self.core.model.time();
         let slack = TIME_SLACK_OF_STEP * step
             + TIME_SLACK_ULPS * f64::EPSILON * now.abs().max(current.abs());
         if !(current.is_finite() && (current - now).abs() <= slack) {
@@ -420,7 +312,7 @@ impl<M: Model> Instance<M> {
                 );
             }
         }
-        match self.model.step(current, step) {
+        match self.core.model.step(current, step) {
             Ok(()) => fmi2OK,
             Err(StepFailure::Refused(why)) => self.refuse(call, &why),
             Err(StepFailure::Failed(why)) => self.fail(call, &why),
@@ -430,7 +322,7 @@ impl<M: Model> Instance<M> {
     /// `fmi2GetRealStatus`: only `fmi2LastSuccessfulTime` (2) is answered.
     pub fn real_status(&self, kind: i32) -> Result<f64, fmi2Status> {
         if kind == 2 {
-            Ok(self.model.time())
+            Ok(self.core.model.time())
         } else {
             self.log(
                 Call::GetRealStatus,
@@ -466,99 +358,46 @@ impl<M: Model> Instance<M> {
         fmi2Discard
     }
 
-    fn save(&self) -> SavedState<M::Snapshot> {
-        SavedState {
-            snapshot: self.model.snapshot(),
-            machine: self.state,
-        }
-    }
-
     /// `fmi2GetFMUstate`: overwrites the state `existing` if it is one of
     /// ours, else allocates a new one. Returns the state's address.
     pub fn get_fmu_state(&mut self, existing: Option<usize>) -> Result<usize, fmi2Status> {
-        let saved = self.save();
-        self.store_state(Call::GetFMUstate, existing, saved)
-    }
-
-    fn store_state(
-        &mut self,
-        call: Call,
-        existing: Option<usize>,
-        saved: SavedState<M::Snapshot>,
-    ) -> Result<usize, fmi2Status> {
-        match existing {
-            Some(key) => match self.saved.get_mut(&key) {
-                Some(slot) => {
-                    **slot = saved;
-                    Ok(key)
-                }
-                None => Err(self.refuse(
-                    call,
-                    "*FMUstate is neither NULL nor a state of this instance; set it to NULL to get a new state",
-                )),
-            },
-            None => {
-                let boxed = Box::new(saved);
-                let key = &*boxed as *const SavedState<M::Snapshot> as usize;
-                self.saved.insert(key, boxed);
-                Ok(key)
-            }
-        }
-    }
-
-    fn saved_state(&self, call: Call, key: usize) -> Result<&SavedState<M::Snapshot>, fmi2Status> {
-        self.saved.get(&key).map(|b| &**b).ok_or_else(|| {
-            self.refuse(
-                call,
-                "the FMU state was not made by this instance (or was freed)",
-            )
-        })
+        self.core
+            .get_state(Call::GetFMUstate.name(), existing, self.state)
+            .map_err(|_| fmi2Error)
     }
 
     /// `fmi2SetFMUstate`.
     pub fn set_fmu_state(&mut self, key: usize) -> fmi2Status {
-        let call = Call::SetFMUstate;
-        let (snapshot, machine) = match self.saved_state(call, key) {
-            Ok(s) => (s.snapshot.clone(), s.machine),
-            Err(status) => return status,
-        };
-        match self.model.restore(&snapshot, machine.is_initialized()) {
-            Ok(()) => {
+        match self.core.set_state(Call::SetFMUstate.name(), key) {
+            Ok(machine) => {
                 self.state = machine;
                 fmi2OK
             }
-            Err(e) => self.refuse(call, &format!("the saved state is not valid: {e}")),
+            Err(_) => fmi2Error,
         }
     }
 
     /// `fmi2FreeFMUstate` of a non-NULL state.
     pub fn free_fmu_state(&mut self, key: usize) -> fmi2Status {
-        if self.saved.remove(&key).is_some() {
+        status(self.core.free_state(Call::FreeFMUstate.name(), key), |()| {
             fmi2OK
-        } else {
-            self.refuse(
-                Call::FreeFMUstate,
-                "the FMU state was not made by this instance (or was already freed)",
-            )
-        }
+        })
     }
 
     /// `fmi2SerializedFMUstateSize`.
     pub fn serialized_size(&self, key: usize) -> Result<usize, fmi2Status> {
-        self.saved_state(Call::SerializedFMUstateSize, key)
-            .map(serialize::size::<M>)
+        self.core
+            .serialized_size(Call::SerializedFMUstateSize.name(), key)
+            .map_err(|_| fmi2Error)
     }
 
     /// `fmi2SerializeFMUstate`.
     pub fn serialize_state(&self, key: usize, out: &mut [u8]) -> fmi2Status {
-        let call = Call::SerializeFMUstate;
-        match self.saved_state(call, key) {
-            Ok(s) => match serialize::serialize::<M>(s, out) {
-                Ok(()) => fmi2OK,
-                Err(why) => self.refuse(call, &why),
-            },
-            Err(status) => status,
-        }
+        status(
+            self.core
+                .serialize_state(Call::SerializeFMUstate.name(), key, out),
+            |()| fmi2OK,
+        )
     }
 
     /// `fmi2DeSerializeFMUstate`: checks the bytes completely before making
@@ -568,16 +407,13 @@ impl<M: Model> Instance<M> {
         bytes: &[u8],
         existing: Option<usize>,
     ) -> Result<usize, fmi2Status> {
-        let call = Call::DeSerializeFMUstate;
-        let saved = serialize::deserialize::<M>(bytes).map_err(|why| self.refuse(call, &why))?;
-        self.store_state(call, existing, saved)
+        self.core
+            .deserialize_state(Call::DeSerializeFMUstate.name(), bytes, existing)
+            .map_err(|_| fmi2Error)
     }
 
     /// Logs the call (debug category `logCalls`) if enabled.
     pub fn trace(&self, call: Call, args: impl FnOnce() -> String) {
-        if self.logger.debug_enabled(Category::Calls) {
-            self.logger
-                .log(fmi2OK, &format!("{}({})", call.name(), args()));
-        }
+        self.core.trace(call.name(), args);
     }
 }

@@ -202,3 +202,17 @@ impl Call {
         self.allowed() & state.bit() != 0
     }
 }
+
+impl crate::serialize::MachineCode for MachineState {
+    fn code(self) -> u32 {
+        MachineState::code(self)
+    }
+
+    fn from_code(code: u32) -> Option<MachineState> {
+        MachineState::from_code(code)
+    }
+
+    fn is_initialized(self) -> bool {
+        MachineState::is_initialized(self)
+    }
+}
