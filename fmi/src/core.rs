@@ -300,6 +300,11 @@ impl<M: Model, S: MachineCode> Core<M, S> {
         })
     }
 
+    /// The calling-sequence state a saved state was taken in.
+    pub fn saved_machine(&self, func: &str, key: usize) -> Checked<S> {
+        self.saved_state(func, key).map(|s| s.machine)
+    }
+
     /// Restores a saved state into the model; returns the calling-sequence
     /// state it was saved in (the caller adopts it).
     pub fn set_state(&mut self, func: &str, key: usize) -> Checked<S> {

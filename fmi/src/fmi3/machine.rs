@@ -1,0 +1,464 @@
+//! The FMI 3.0 calling-sequence state machine for Model Exchange and
+//! Co-Simulation (FMI 3.0 §3.2 and §4.2): which function may be called in
+//! which state, and which functions belong to one interface only.
+//!
+//! Not represented: Configuration and Reconfiguration Mode (the models have
+//! no structural parameters), Intermediate Update Mode and Event Mode of
+//! Co-Simulation (`earlyReturnAllowed` and `eventModeUsed` are refused at
+//! instantiation), Clock Activation Mode (no Scheduled Execution). `Error`
+//! is this layer's state after a failed computation, as in FMI 2.0: values
+//! can be read, and a saved FMU state or `fmi3Reset` recovers.
+
+use crate::serialize::MachineCode;
+use std::fmt;
+
+/// The interface an instance was made for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    /// `fmi3InstantiateModelExchange`.
+    ModelExchange,
+    /// `fmi3InstantiateCoSimulation`.
+    CoSimulation,
+}
+
+impl Interface {
+    const fn code(self) -> u32 {
+        match self {
+            Interface::ModelExchange => 0,
+            Interface::CoSimulation => 1,
+        }
+    }
+
+    /// The function that makes such an instance.
+    pub const fn instantiate(self) -> &'static str {
+        match self {
+            Interface::ModelExchange => "fmi3InstantiateModelExchange",
+            Interface::CoSimulation => "fmi3InstantiateCoSimulation",
+        }
+    }
+}
+
+/// The mode of one instance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum State {
+    /// After instantiation or `fmi3Reset`.
+    Instantiated,
+    /// Between `fmi3EnterInitializationMode` and `fmi3ExitInitializationMode`.
+    InitializationMode,
+    /// Model Exchange: after initialization and `fmi3EnterEventMode`.
+    EventMode,
+    /// Model Exchange: between `fmi3EnterContinuousTimeMode` and the next event.
+    ContinuousTimeMode,
+    /// Co-Simulation: initialized, ready for `fmi3DoStep`.
+    StepMode,
+    /// After `fmi3Terminate`.
+    Terminated,
+    /// A computation failed; recover with `fmi3SetFMUState` or `fmi3Reset`.
+    Error,
+}
+
+impl State {
+    const fn code(self) -> u32 {
+        match self {
+            State::Instantiated => 1,
+            State::InitializationMode => 2,
+            State::EventMode => 3,
+            State::ContinuousTimeMode => 4,
+            State::StepMode => 5,
+            State::Terminated => 6,
+            State::Error => 7,
+        }
+    }
+
+    const fn from_code(code: u32) -> Option<State> {
+        match code {
+            1 => Some(State::Instantiated),
+            2 => Some(State::InitializationMode),
+            3 => Some(State::EventMode),
+            4 => Some(State::ContinuousTimeMode),
+            5 => Some(State::StepMode),
+            6 => Some(State::Terminated),
+            7 => Some(State::Error),
+            _ => None,
+        }
+    }
+
+    /// Whether the model has been initialized in this mode.
+    pub const fn is_initialized(self) -> bool {
+        !matches!(self, State::Instantiated | State::InitializationMode)
+    }
+
+    const fn bit(self) -> u16 {
+        1 << self.code()
+    }
+}
+
+impl fmt::Display for State {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            State::Instantiated => "Instantiated",
+            State::InitializationMode => "InitializationMode",
+            State::EventMode => "EventMode",
+            State::ContinuousTimeMode => "ContinuousTimeMode",
+            State::StepMode => "StepMode",
+            State::Terminated => "Terminated",
+            State::Error => "Error",
+        })
+    }
+}
+
+/// The calling-sequence state of an instance: its interface and its mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Machine {
+    /// Fixed at instantiation.
+    pub interface: Interface,
+    /// The current mode.
+    pub mode: State,
+}
+
+/// FMI 3.0 codes start at 101 (FMI 2.0 uses 1 to 7): 100 + 10 × interface + mode.
+impl MachineCode for Machine {
+    fn code(self) -> u32 {
+        100 + 10 * self.interface.code() + self.mode.code()
+    }
+
+    fn from_code(code: u32) -> Option<Machine> {
+        let interface = match code.checked_sub(100)? / 10 {
+            0 => Interface::ModelExchange,
+            1 => Interface::CoSimulation,
+            _ => return None,
+        };
+        let mode = State::from_code(code.checked_sub(100)? % 10)?;
+        let ok = match interface {
+            Interface::ModelExchange => mode != State::StepMode,
+            Interface::CoSimulation => {
+                !matches!(mode, State::EventMode | State::ContinuousTimeMode)
+            }
+        };
+        ok.then_some(Machine { interface, mode })
+    }
+
+    fn is_initialized(self) -> bool {
+        self.mode.is_initialized()
+    }
+}
+
+/// Every FMI 3.0 function that takes an instance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum Call {
+    SetDebugLogging,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    EnterEventMode,
+    Terminate,
+    Reset,
+    GetFloat32,
+    GetFloat64,
+    GetInt8,
+    GetUInt8,
+    GetInt16,
+    GetUInt16,
+    GetInt32,
+    GetUInt32,
+    GetInt64,
+    GetUInt64,
+    GetBoolean,
+    GetString,
+    GetBinary,
+    GetClock,
+    SetFloat32,
+    SetFloat64,
+    SetInt8,
+    SetUInt8,
+    SetInt16,
+    SetUInt16,
+    SetInt32,
+    SetUInt32,
+    SetInt64,
+    SetUInt64,
+    SetBoolean,
+    SetString,
+    SetBinary,
+    SetClock,
+    GetNumberOfVariableDependencies,
+    GetVariableDependencies,
+    GetFMUState,
+    SetFMUState,
+    FreeFMUState,
+    SerializedFMUStateSize,
+    SerializeFMUState,
+    DeserializeFMUState,
+    GetDirectionalDerivative,
+    GetAdjointDerivative,
+    EnterConfigurationMode,
+    ExitConfigurationMode,
+    GetIntervalDecimal,
+    GetIntervalFraction,
+    GetShiftDecimal,
+    GetShiftFraction,
+    SetIntervalDecimal,
+    SetIntervalFraction,
+    SetShiftDecimal,
+    SetShiftFraction,
+    EvaluateDiscreteStates,
+    UpdateDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetContinuousStateDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominalsOfContinuousStates,
+    GetNumberOfEventIndicators,
+    GetNumberOfContinuousStates,
+    EnterStepMode,
+    GetOutputDerivatives,
+    DoStep,
+    ActivateModelPartition,
+}
+
+const INSTANTIATED: u16 = State::Instantiated.bit();
+const INIT: u16 = State::InitializationMode.bit();
+const EVENT: u16 = State::EventMode.bit();
+const CONTINUOUS: u16 = State::ContinuousTimeMode.bit();
+const STEP: u16 = State::StepMode.bit();
+const TERMINATED: u16 = State::Terminated.bit();
+const ERROR: u16 = State::Error.bit();
+/// Modes in which variable values can be read.
+const READABLE: u16 = INIT | EVENT | CONTINUOUS | STEP | TERMINATED | ERROR;
+/// Every mode of a live instance.
+const ANY: u16 = INSTANTIATED | READABLE;
+
+impl Call {
+    /// The C function's name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Call::SetDebugLogging => "fmi3SetDebugLogging",
+            Call::EnterInitializationMode => "fmi3EnterInitializationMode",
+            Call::ExitInitializationMode => "fmi3ExitInitializationMode",
+            Call::EnterEventMode => "fmi3EnterEventMode",
+            Call::Terminate => "fmi3Terminate",
+            Call::Reset => "fmi3Reset",
+            Call::GetFloat32 => "fmi3GetFloat32",
+            Call::GetFloat64 => "fmi3GetFloat64",
+            Call::GetInt8 => "fmi3GetInt8",
+            Call::GetUInt8 => "fmi3GetUInt8",
+            Call::GetInt16 => "fmi3GetInt16",
+            Call::GetUInt16 => "fmi3GetUInt16",
+            Call::GetInt32 => "fmi3GetInt32",
+            Call::GetUInt32 => "fmi3GetUInt32",
+            Call::GetInt64 => "fmi3GetInt64",
+            Call::GetUInt64 => "fmi3GetUInt64",
+            Call::GetBoolean => "fmi3GetBoolean",
+            Call::GetString => "fmi3GetString",
+            Call::GetBinary => "fmi3GetBinary",
+            Call::GetClock => "fmi3GetClock",
+            Call::SetFloat32 => "fmi3SetFloat32",
+            Call::SetFloat64 => "fmi3SetFloat64",
+            Call::SetInt8 => "fmi3SetInt8",
+            Call::SetUInt8 => "fmi3SetUInt8",
+            Call::SetInt16 => "fmi3SetInt16",
+            Call::SetUInt16 => "fmi3SetUInt16",
+            Call::SetInt32 => "fmi3SetInt32",
+            Call::SetUInt32 => "fmi3SetUInt32",
+            Call::SetInt64 => "fmi3SetInt64",
+            Call::SetUInt64 => "fmi3SetUInt64",
+            Call::SetBoolean => "fmi3SetBoolean",
+            Call::SetString => "fmi3SetString",
+            Call::SetBinary => "fmi3SetBinary",
+            Call::SetClock => "fmi3SetClock",
+            Call::GetNumberOfVariableDependencies => "fmi3GetNumberOfVariableDependencies",
+            Call::GetVariableDependencies => "fmi3GetVariableDependencies",
+            Call::GetFMUState => "fmi3GetFMUState",
+            Call::SetFMUState => "fmi3SetFMUState",
+            Call::FreeFMUState => "fmi3FreeFMUState",
+            Call::SerializedFMUStateSize => "fmi3SerializedFMUStateSize",
+            Call::SerializeFMUState => "fmi3SerializeFMUState",
+            Call::DeserializeFMUState => "fmi3DeserializeFMUState",
+            Call::GetDirectionalDerivative => "fmi3GetDirectionalDerivative",
+            Call::GetAdjointDerivative => "fmi3GetAdjointDerivative",
+            Call::EnterConfigurationMode => "fmi3EnterConfigurationMode",
+            Call::ExitConfigurationMode => "fmi3ExitConfigurationMode",
+            Call::GetIntervalDecimal => "fmi3GetIntervalDecimal",
+            Call::GetIntervalFraction => "fmi3GetIntervalFraction",
+            Call::GetShiftDecimal => "fmi3GetShiftDecimal",
+            Call::GetShiftFraction => "fmi3GetShiftFraction",
+            Call::SetIntervalDecimal => "fmi3SetIntervalDecimal",
+            Call::SetIntervalFraction => "fmi3SetIntervalFraction",
+            Call::SetShiftDecimal => "fmi3SetShiftDecimal",
+            Call::SetShiftFraction => "fmi3SetShiftFraction",
+            Call::EvaluateDiscreteStates => "fmi3EvaluateDiscreteStates",
+            Call::UpdateDiscreteStates => "fmi3UpdateDiscreteStates",
+            Call::EnterContinuousTimeMode => "fmi3EnterContinuousTimeMode",
+            Call::CompletedIntegratorStep => "fmi3CompletedIntegratorStep",
+            Call::SetTime => "fmi3SetTime",
+            Call::SetContinuousStates => "fmi3SetContinuousStates",
+            Call::GetContinuousStateDerivatives => "fmi3GetContinuousStateDerivatives",
+            Call::GetEventIndicators => "fmi3GetEventIndicators",
+            Call::GetContinuousStates => "fmi3GetContinuousStates",
+            Call::GetNominalsOfContinuousStates => "fmi3GetNominalsOfContinuousStates",
+            Call::GetNumberOfEventIndicators => "fmi3GetNumberOfEventIndicators",
+            Call::GetNumberOfContinuousStates => "fmi3GetNumberOfContinuousStates",
+            Call::EnterStepMode => "fmi3EnterStepMode",
+            Call::GetOutputDerivatives => "fmi3GetOutputDerivatives",
+            Call::DoStep => "fmi3DoStep",
+            Call::ActivateModelPartition => "fmi3ActivateModelPartition",
+        }
+    }
+
+    /// The one interface this function belongs to, if it is not common to both.
+    pub const fn interface(self) -> Option<Interface> {
+        match self {
+            Call::EnterEventMode
+            | Call::UpdateDiscreteStates
+            | Call::EnterContinuousTimeMode
+            | Call::CompletedIntegratorStep
+            | Call::SetTime
+            | Call::SetContinuousStates
+            | Call::GetContinuousStateDerivatives
+            | Call::GetEventIndicators
+            | Call::GetContinuousStates
+            | Call::GetNominalsOfContinuousStates
+            | Call::GetNumberOfEventIndicators
+            | Call::GetNumberOfContinuousStates => Some(Interface::ModelExchange),
+            Call::EnterStepMode | Call::GetOutputDerivatives | Call::DoStep => {
+                Some(Interface::CoSimulation)
+            }
+            _ => None,
+        }
+    }
+
+    /// The modes in which the standard allows this call.
+    const fn allowed(self) -> u16 {
+        match self {
+            Call::SetDebugLogging
+            | Call::Reset
+            | Call::GetFMUState
+            | Call::SetFMUState
+            | Call::FreeFMUState
+            | Call::SerializedFMUStateSize
+            | Call::SerializeFMUState
+            | Call::DeserializeFMUState
+            | Call::GetNumberOfVariableDependencies
+            | Call::GetVariableDependencies
+            | Call::GetNumberOfEventIndicators
+            | Call::GetNumberOfContinuousStates => ANY,
+            Call::EnterInitializationMode => INSTANTIATED,
+            Call::ExitInitializationMode => INIT,
+            Call::EnterEventMode => CONTINUOUS | STEP,
+            Call::Terminate => EVENT | CONTINUOUS | STEP,
+            Call::GetFloat32
+            | Call::GetFloat64
+            | Call::GetInt8
+            | Call::GetUInt8
+            | Call::GetInt16
+            | Call::GetUInt16
+            | Call::GetInt32
+            | Call::GetUInt32
+            | Call::GetInt64
+            | Call::GetUInt64
+            | Call::GetBoolean
+            | Call::GetString
+            | Call::GetBinary
+            | Call::GetClock => READABLE,
+            // Float64 inputs may change continuously; other types only at events.
+            Call::SetFloat32 | Call::SetFloat64 => INSTANTIATED | INIT | EVENT | CONTINUOUS | STEP,
+            Call::SetInt8
+            | Call::SetUInt8
+            | Call::SetInt16
+            | Call::SetUInt16
+            | Call::SetInt32
+            | Call::SetUInt32
+            | Call::SetInt64
+            | Call::SetUInt64
+            | Call::SetBoolean
+            | Call::SetString
+            | Call::SetBinary
+            | Call::SetClock => INSTANTIATED | INIT | EVENT | STEP,
+            Call::GetDirectionalDerivative | Call::GetAdjointDerivative => {
+                INIT | EVENT | CONTINUOUS | STEP | TERMINATED
+            }
+            Call::EnterConfigurationMode => INSTANTIATED | EVENT | STEP,
+            // Only in Configuration or Reconfiguration Mode, which never occur.
+            Call::ExitConfigurationMode => 0,
+            Call::GetIntervalDecimal
+            | Call::GetIntervalFraction
+            | Call::GetShiftDecimal
+            | Call::GetShiftFraction
+            | Call::SetIntervalDecimal
+            | Call::SetIntervalFraction
+            | Call::SetShiftDecimal
+            | Call::SetShiftFraction => ANY,
+            Call::EvaluateDiscreteStates => EVENT | STEP,
+            Call::UpdateDiscreteStates | Call::EnterContinuousTimeMode => EVENT,
+            Call::CompletedIntegratorStep | Call::SetContinuousStates => CONTINUOUS,
+            Call::SetTime => EVENT | CONTINUOUS,
+            Call::GetContinuousStateDerivatives
+            | Call::GetEventIndicators
+            | Call::GetContinuousStates
+            | Call::GetNominalsOfContinuousStates => INIT | EVENT | CONTINUOUS | TERMINATED | ERROR,
+            // Only from Co-Simulation's Event Mode, which is never entered.
+            Call::EnterStepMode => EVENT,
+            Call::GetOutputDerivatives => STEP | TERMINATED | ERROR,
+            Call::DoStep => STEP,
+            // Refused in every mode: there is no Scheduled Execution.
+            Call::ActivateModelPartition => ANY,
+        }
+    }
+
+    /// Whether this call is allowed in `mode`.
+    pub const fn is_allowed_in(self, mode: State) -> bool {
+        self.allowed() & mode.bit() != 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn codes_round_trip_and_never_meet_fmi2_codes() {
+        let modes = [
+            State::Instantiated,
+            State::InitializationMode,
+            State::EventMode,
+            State::ContinuousTimeMode,
+            State::StepMode,
+            State::Terminated,
+            State::Error,
+        ];
+        let mut seen = 0;
+        for interface in [Interface::ModelExchange, Interface::CoSimulation] {
+            for mode in modes {
+                let m = Machine { interface, mode };
+                let code = m.code();
+                assert!(code > 100, "{m:?}");
+                if let Some(back) = Machine::from_code(code) {
+                    assert_eq!(back, m);
+                    seen += 1;
+                }
+            }
+        }
+        // ME has no StepMode, CS no EventMode or ContinuousTimeMode.
+        assert_eq!(seen, 6 + 5);
+        for code in 0..=100 {
+            assert_eq!(Machine::from_code(code), None, "{code}");
+        }
+    }
+
+    #[test]
+    fn table_spot_checks() {
+        assert!(Call::DoStep.is_allowed_in(State::StepMode));
+        assert!(!Call::DoStep.is_allowed_in(State::EventMode));
+        assert!(Call::SetContinuousStates.is_allowed_in(State::ContinuousTimeMode));
+        assert!(!Call::SetContinuousStates.is_allowed_in(State::EventMode));
+        assert!(!Call::SetInt32.is_allowed_in(State::ContinuousTimeMode));
+        assert!(Call::SetFloat64.is_allowed_in(State::ContinuousTimeMode));
+        assert!(!Call::GetFloat64.is_allowed_in(State::Instantiated));
+        assert!(!Call::Terminate.is_allowed_in(State::InitializationMode));
+        assert!(!Call::ExitConfigurationMode.is_allowed_in(State::StepMode));
+    }
+}
