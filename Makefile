@@ -9,6 +9,9 @@ PY      := $(VENV)/bin/python
 FMU     := dist/amc_rov_iv.fmu
 SO      := target/release/libamc_rov_iv.so
 HEADER  := dist/amc_rov_iv.h
+# FMI 3.0 from the same library; its model description is generated from the FMI 2.0 one
+FMU3    := dist/amc_rov_iv_fmi3.fmu
+HEADER3 := dist/amc_rov_iv_fmi3.h
 ROV     := target/release/rov
 # The controller FMU and the closed-loop system (issue 6)
 PID_FMU    := dist/amc_rov_pid.fmu
@@ -34,6 +37,12 @@ $(SO): FORCE
 $(FMU): $(SO) FORCE
 	$(XTASK) package --lib $(SO) --out $(FMU)
 
+$(FMU3): $(SO) FORCE
+	$(XTASK) package --lib $(SO) --fmi-version 3 --out $(FMU3)
+
+$(HEADER3): FORCE
+	$(XTASK) header --fmi-version 3 --out $(HEADER3)
+
 $(PID_SO): FORCE
 	cargo build --release -p amc_rov_pid --lib
 
@@ -52,7 +61,7 @@ $(ROV): FORCE
 $(HEADER): FORCE
 	$(XTASK) header --out $(HEADER)
 
-fmu: $(FMU) $(HEADER) $(PID_FMU) $(PID_HEADER) $(SSP)
+fmu: $(FMU) $(HEADER) $(FMU3) $(HEADER3) $(PID_FMU) $(PID_HEADER) $(SSP)
 
 demo: fmu $(VENV)/.installed
 	$(PY) examples/manoeuvres.py --fmu $(FMU) --out out

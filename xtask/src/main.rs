@@ -17,6 +17,7 @@
 
 mod docs;
 mod error;
+mod fmi3;
 mod header;
 mod model;
 mod package;
@@ -26,6 +27,18 @@ use error::{Context as _, Result, TaskError};
 use model::ModelDescription;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// The FMI version of an FMU or a header.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum FmiVersion {
+    /// FMI 2.0 (`binaries/linux64`, the model description as written).
+    #[value(name = "2")]
+    V2,
+    /// FMI 3.0 (`binaries/x86_64-linux`, the model description generated
+    /// from the FMI 2.0 one).
+    #[value(name = "3")]
+    V3,
+}
 
 /// Build tasks of the AMC ROV-IV FMU.
 #[derive(Debug, Parser)]
@@ -52,6 +65,10 @@ enum Task {
         /// The directory packaged as the FMU's resources/ [default: ROOT/resources].
         #[arg(long, value_name = "DIR")]
         resources: Option<PathBuf>,
+        /// The FMI version of the FMU; for 3 the FMI 3.0 model description is
+        /// generated from the FMI 2.0 one [default out: ROOT/dist/MODEL_ID_fmi3.fmu].
+        #[arg(long, value_name = "VERSION", default_value = "2")]
+        fmi_version: FmiVersion,
     },
     /// Write only the HTML documentation page generated from the model description.
     Docs {
@@ -68,9 +85,12 @@ enum Task {
         /// [default: the name in CRATE_DIR/Cargo.toml].
         #[arg(long, value_name = "NAME")]
         package: Option<String>,
-        /// Where to write the header [default: ROOT/dist/PACKAGE.h].
+        /// Where to write the header [default: ROOT/dist/PACKAGE.h, or PACKAGE_fmi3.h].
         #[arg(long, value_name = "PATH")]
         out: Option<PathBuf>,
+        /// Which FMI version's functions the header declares.
+        #[arg(long, value_name = "VERSION", default_value = "2")]
+        fmi_version: FmiVersion,
     },
     /// Write an SSP 1.0 package: the system structure as SystemStructure.ssd
     /// and each FMU as resources/NAME.fmu.
@@ -110,10 +130,11 @@ fn run(task: Task) -> Result<()> {
             out,
             model_description,
             resources,
+            fmi_version,
         } => {
             let md_path = model_description.unwrap_or(md_path);
             let resources = resources.unwrap_or_else(|| root.join("resources"));
-            package_fmu(&root, &md_path, &resources, lib, out)
+            package_fmu(&root, &md_path, &resources, lib, out, fmi_version)
         }
         Task::Ssp { ssd, fmus, out } => package_ssp(&ssd, &fmus, &out),
         Task::Docs { out } => {
@@ -126,12 +147,17 @@ fn run(task: Task) -> Result<()> {
             crate_dir,
             package,
             out,
+            fmi_version,
         } => {
             let crate_dir = crate_dir.unwrap_or_else(|| root.clone());
             let package = header::package_name(&crate_dir, package.as_deref())?;
-            let out = out.unwrap_or_else(|| root.join(format!("dist/{package}.h")));
+            let suffix = match fmi_version {
+                FmiVersion::V2 => "",
+                FmiVersion::V3 => "_fmi3",
+            };
+            let out = out.unwrap_or_else(|| root.join(format!("dist/{package}{suffix}.h")));
             let expand_dir = default_target_dir(&root).join("expand");
-            let text = header::generate(&crate_dir, &package, &expand_dir)?;
+            let text = header::generate(&crate_dir, &package, &expand_dir, fmi_version)?;
             write_file(&out, text.as_bytes())?;
             println!(
                 "wrote {} ({} bytes, {} functions) from {}",
@@ -189,6 +215,7 @@ fn package_fmu(
     resources: &Path,
     lib: Option<PathBuf>,
     out: Option<PathBuf>,
+    fmi_version: FmiVersion,
 ) -> Result<()> {
     let md_bytes = std::fs::read(md_path)
         .context(|| format!("cannot read the model description {}", md_path.display()))?;
@@ -214,7 +241,7 @@ fn package_fmu(
         }
     })?;
     check_linux64_library(&lib, &lib_bytes)?;
-    let missing = missing_fmi_symbols(&lib_bytes);
+    let missing = missing_fmi_symbols(&lib_bytes, fmi_version);
     if !missing.is_empty() {
         eprintln!(
             "warning: {} does not seem to export {} (the FMU will not load in an importer)",
@@ -234,6 +261,14 @@ fn package_fmu(
     }
 
     let html = docs::render_html(&md)?;
+    let (md_bytes, platform, suffix) = match fmi_version {
+        FmiVersion::V2 => (md_bytes, "linux64", ""),
+        FmiVersion::V3 => (
+            fmi3::convert(md_text)?.into_bytes(),
+            fmi3::PLATFORM,
+            "_fmi3",
+        ),
+    };
     let mut entries = vec![
         package::Entry {
             path: MODEL_DESCRIPTION.to_owned(),
@@ -241,7 +276,7 @@ fn package_fmu(
             executable: false,
         },
         package::Entry {
-            path: format!("binaries/linux64/{id}.so"),
+            path: format!("binaries/{platform}/{id}.so"),
             data: lib_bytes,
             executable: true,
         },
@@ -253,7 +288,7 @@ fn package_fmu(
     ];
     entries.extend(resource_entries(resources)?);
     let zip = package::build_zip(&entries)?;
-    let out = out.unwrap_or_else(|| root.join(format!("dist/{id}.fmu")));
+    let out = out.unwrap_or_else(|| root.join(format!("dist/{id}{suffix}.fmu")));
     write_file(&out, &zip)?;
 
     println!("wrote {} ({} bytes)", out.display(), zip.len());
@@ -389,10 +424,15 @@ fn check_linux64_library(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
-/// The FMI 2.0 Co-Simulation functions whose names do not appear in the
-/// library's bytes (a cheap look at its dynamic string table).
-fn missing_fmi_symbols(bytes: &[u8]) -> Vec<&'static str> {
-    header::FMI2_COSIMULATION_FUNCTIONS
+/// The functions of the FMI version (FMI 2.0: Co-Simulation; FMI 3.0: all)
+/// whose names do not appear in the library's bytes (a cheap look at its
+/// dynamic string table).
+fn missing_fmi_symbols(bytes: &[u8], version: FmiVersion) -> Vec<&'static str> {
+    let functions = match version {
+        FmiVersion::V2 => header::FMI2_COSIMULATION_FUNCTIONS,
+        FmiVersion::V3 => fmi3::FMI3_FUNCTIONS,
+    };
+    functions
         .iter()
         .copied()
         .filter(|name| {
@@ -497,8 +537,9 @@ mod tests {
             bytes.extend_from_slice(name.as_bytes());
             bytes.push(0);
         }
-        assert!(missing_fmi_symbols(&bytes).is_empty());
-        assert!(missing_fmi_symbols(b"\0fmi2DoStepX\0").contains(&"fmi2DoStep"));
+        assert!(missing_fmi_symbols(&bytes, FmiVersion::V2).is_empty());
+        assert!(missing_fmi_symbols(b"\0fmi2DoStepX\0", FmiVersion::V2).contains(&"fmi2DoStep"));
+        assert!(missing_fmi_symbols(&bytes, FmiVersion::V3).contains(&"fmi3DoStep"));
     }
 
     #[test]

@@ -21,6 +21,18 @@ const TIME_SLACK_OF_STEP: f64 = 1e-3;
 /// Absolute part, in units of the rounding error of the time itself.
 const TIME_SLACK_ULPS: f64 = 64.0;
 
+/// The value reference of the independent variable `time` that FMI 3.0
+/// requires in every model description (`causality="independent"`); the
+/// FMI 2.0 descriptions have no such variable, so the FMI 3.0 one gets it
+/// with this value reference, which no variable of the models uses.
+pub const TIME_VALUE_REFERENCE: u32 = 0;
+
+/// Whether `vr` is the independent variable (only if the model has no Real
+/// variable of that value reference).
+fn is_time<M: Model>(vr: u32) -> bool {
+    vr == TIME_VALUE_REFERENCE && M::variable(VarType::Real, vr).is_none()
+}
+
 /// The out-arguments of `fmi3DoStep`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepResult {
@@ -253,16 +265,26 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// `fmi3GetFloat64` (the FMI 2.0 Real variables).
+    /// `fmi3GetFloat64` (the FMI 2.0 Real variables, and `time`).
     pub fn get_float64(&self, vrs: &[u32], values: &mut [f64]) -> fmi3Status {
         let call = Call::GetFloat64;
-        let result = self
-            .check_scalars(call, vrs.len(), values.len())
-            .and_then(|()| {
-                self.core
-                    .read(call.name(), VarType::Real, vrs, values, M::get_real)
-            });
-        status(result, |()| fmi3OK)
+        if let Err(Refused) = self.check_scalars(call, vrs.len(), values.len()) {
+            return fmi3Error;
+        }
+        for &vr in vrs.iter().filter(|&&vr| !is_time::<M>(vr)) {
+            if let Err(Refused) = self.core.lookup(call.name(), VarType::Real, vr) {
+                return fmi3Error;
+            }
+        }
+        let model = &self.core.model;
+        for (slot, &vr) in values.iter_mut().zip(vrs) {
+            *slot = if is_time::<M>(vr) {
+                model.time()
+            } else {
+                model.get_real(vr)
+            };
+        }
+        fmi3OK
     }
 
     /// `fmi3SetFloat64`: checked completely first (known, settable in this
@@ -272,6 +294,12 @@ impl<M: Model> Instance<M> {
         let call = Call::SetFloat64;
         if let Err(Refused) = self.check_scalars(call, vrs.len(), values.len()) {
             return fmi3Error;
+        }
+        if vrs.iter().any(|&vr| is_time::<M>(vr)) {
+            return self.refuse(
+                call,
+                "time (value reference 0) is the independent variable: fmi3SetTime sets it (Model Exchange), fmi3DoStep advances it (Co-Simulation)",
+            );
         }
         let mode = self.machine.mode;
         let result = self.core.set_real(

@@ -1,0 +1,556 @@
+//! FMI 3.0 from the one source of truth, the FMI 2.0 model description:
+//! [`convert`] writes the FMI 3.0 `modelDescription.xml` of the same model
+//! (same names, value references, units, start values, log categories and
+//! default experiment), and the lists here name what the FMI 3.0 C header
+//! defines and declares.
+//!
+//! The mapping (FMI 3.0 §2.4):
+//! - `guid` → `instantiationToken`; `numberOfEventIndicators` is dropped
+//!   (FMI 3.0 lists event indicators in `ModelStructure`);
+//! - `<ModelExchange>` (only if the FMI 2.0 description has one) and
+//!   `<CoSimulation>`: `providesDirectionalDerivatives` and
+//!   `providesAdjointDerivatives` both from FMI 2.0's
+//!   `providesDirectionalDerivative` (the layer computes both from the same
+//!   partial derivatives); `canGetAndSetFMUState`, `canSerializeFMUState`,
+//!   `needsCompletedIntegratorStep` (the inverse of
+//!   `completedIntegratorStepNotNeeded`); FMI 2.0-only attributes are
+//!   dropped; Co-Simulation states `hasEventMode="false"` and no early return;
+//! - the independent variable `time` (value reference 0) is added;
+//! - `<ScalarVariable>` + `<Real>`/`<Integer>`/`<Boolean>`/`<String>` →
+//!   `<Float64>`/`<Int32>`/`<Boolean>`/`<String>` with the type element's
+//!   attributes on the variable; a String start value becomes a `<Start>`
+//!   child; `derivative="index"` → `derivative="valueReference"`;
+//! - `<TypeDefinitions>`: `<SimpleType>` + `<Real>`/`<Integer>` →
+//!   `<Float64Type>`/`<Int32Type>`;
+//! - `<ModelStructure>`: `<Outputs>`, `<Derivatives>`, `<InitialUnknowns>`
+//!   → `<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>`, with
+//!   indices (the 1-based positions of the variables) turned into value
+//!   references, in `valueReference` and in `dependencies`.
+
+use crate::error::{Result, TaskError};
+use quick_xml::events::{BytesStart, Event};
+use std::fmt::Write as _;
+
+/// The official FMI 3.0 header included by the generated one.
+pub const FMI3_HEADER: &str = "fmi3FunctionTypes.h";
+
+/// The value reference of the independent variable `time`, which FMI 3.0
+/// requires and FMI 2.0 descriptions do not declare; the FMI 3.0 layer
+/// (`fmi_export::fmi3`) answers it with the model's time.
+pub const TIME_VALUE_REFERENCE: &str = "0";
+
+/// The folder of `binaries/` for the platform the shared library is built
+/// for (FMI 3.0 §2.5.1.1: `<arch>-<sys>`).
+pub const PLATFORM: &str = "x86_64-linux";
+
+/// Every type and constant name of the official FMI 3.0 headers
+/// (`fmi3PlatformTypes.h`, `fmi3FunctionTypes.h`), apart from the
+/// `<function>TYPE` typedefs.
+pub const FMI3_TYPES: &[&str] = &[
+    "fmi3Instance",
+    "fmi3InstanceEnvironment",
+    "fmi3FMUState",
+    "fmi3ValueReference",
+    "fmi3Float32",
+    "fmi3Float64",
+    "fmi3Int8",
+    "fmi3UInt8",
+    "fmi3Int16",
+    "fmi3UInt16",
+    "fmi3Int32",
+    "fmi3UInt32",
+    "fmi3Int64",
+    "fmi3UInt64",
+    "fmi3Boolean",
+    "fmi3Char",
+    "fmi3String",
+    "fmi3Byte",
+    "fmi3Binary",
+    "fmi3Clock",
+    "fmi3True",
+    "fmi3False",
+    "fmi3ClockActive",
+    "fmi3ClockInactive",
+    "fmi3Status",
+    "fmi3DependencyKind",
+    "fmi3IntervalQualifier",
+    "fmi3LogMessageCallback",
+    "fmi3ClockUpdateCallback",
+    "fmi3IntermediateUpdateCallback",
+    "fmi3LockPreemptionCallback",
+    "fmi3UnlockPreemptionCallback",
+];
+
+/// The 75 functions of the FMI 3.0 API, every one exported by the FMU.
+pub const FMI3_FUNCTIONS: &[&str] = &[
+    "fmi3GetVersion",
+    "fmi3SetDebugLogging",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3FreeInstance",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3EnterEventMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt8",
+    "fmi3GetUInt8",
+    "fmi3GetInt16",
+    "fmi3GetUInt16",
+    "fmi3GetInt32",
+    "fmi3GetUInt32",
+    "fmi3GetInt64",
+    "fmi3GetUInt64",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3GetBinary",
+    "fmi3GetClock",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt8",
+    "fmi3SetUInt8",
+    "fmi3SetInt16",
+    "fmi3SetUInt16",
+    "fmi3SetInt32",
+    "fmi3SetUInt32",
+    "fmi3SetInt64",
+    "fmi3SetUInt64",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3SetBinary",
+    "fmi3SetClock",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3EnterConfigurationMode",
+    "fmi3ExitConfigurationMode",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
+    "fmi3ActivateModelPartition",
+];
+
+/// One element of the FMI 2.0 description, with its attributes in document
+/// order and its child elements (text content is not used by the format).
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Element {
+    name: String,
+    attributes: Vec<(String, String)>,
+    children: Vec<Element>,
+}
+
+impl Element {
+    fn attr(&self, name: &str) -> Option<&str> {
+        self.attributes
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn child(&self, name: &str) -> Option<&Element> {
+        self.children.iter().find(|c| c.name == name)
+    }
+
+    fn children_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
+        self.children.iter().filter(move |c| c.name == name)
+    }
+}
+
+fn start_element(e: &BytesStart<'_>) -> Result<Element> {
+    let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+    let mut attributes = Vec::new();
+    for a in e.attributes() {
+        let a = a.map_err(|err| TaskError::msg(format!("bad attribute in <{name}>: {err}")))?;
+        let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
+        let value = a
+            .unescape_value()
+            .map_err(|err| TaskError::msg(format!("bad value of {key} in <{name}>: {err}")))?
+            .into_owned();
+        attributes.push((key, value));
+    }
+    Ok(Element {
+        name,
+        attributes,
+        children: Vec::new(),
+    })
+}
+
+/// Parses XML text into its root element.
+fn parse(xml: &str) -> Result<Element> {
+    let mut reader = quick_xml::Reader::from_str(xml);
+    let mut stack: Vec<Element> = Vec::new();
+    loop {
+        let event = reader.read_event().map_err(|e| {
+            TaskError::msg(format!(
+                "the FMI 2.0 model description is not well-formed XML (near byte {}): {e}",
+                reader.buffer_position()
+            ))
+        })?;
+        match event {
+            Event::Start(e) => stack.push(start_element(&e)?),
+            Event::Empty(e) => {
+                let element = start_element(&e)?;
+                match stack.last_mut() {
+                    Some(parent) => parent.children.push(element),
+                    None => return Ok(element),
+                }
+            }
+            Event::End(_) => {
+                let element = stack
+                    .pop()
+                    .ok_or_else(|| TaskError::msg("unbalanced end tag in the model description"))?;
+                match stack.last_mut() {
+                    Some(parent) => parent.children.push(element),
+                    None => return Ok(element),
+                }
+            }
+            Event::Eof => {
+                return Err(TaskError::msg(
+                    "the model description ends before its root element is closed",
+                ))
+            }
+            _ => {}
+        }
+    }
+}
+
+/// `text` escaped for an attribute value in double quotes.
+fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\n' => out.push_str("&#10;"),
+            '\t' => out.push_str("&#9;"),
+            '\r' => out.push_str("&#13;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Writes `<name a="…" …/>` or, with children, the opening tag only (the
+/// caller closes it); attributes in the given order.
+/// Attributes in document order.
+type Attrs = Vec<(String, String)>;
+
+fn open(out: &mut String, indent: usize, name: &str, attrs: &[(String, String)], empty: bool) {
+    let _ = write!(out, "{:indent$}<{name}", "");
+    for (k, v) in attrs {
+        let _ = write!(out, " {k}=\"{}\"", escape(v));
+    }
+    out.push_str(if empty { "/>\n" } else { ">\n" });
+}
+
+fn close(out: &mut String, indent: usize, name: &str) {
+    let _ = writeln!(out, "{:indent$}</{name}>", "");
+}
+
+/// A verbatim copy of an element and its children (same names and attributes).
+fn copy(out: &mut String, indent: usize, e: &Element) {
+    open(out, indent, &e.name, &e.attributes, e.children.is_empty());
+    if !e.children.is_empty() {
+        for c in &e.children {
+            copy(out, indent + 2, c);
+        }
+        close(out, indent, &e.name);
+    }
+}
+
+/// The listed attributes of `e` that are present, in the listed order.
+fn keep(e: &Element, names: &[&str]) -> Attrs {
+    names
+        .iter()
+        .filter_map(|&n| e.attr(n).map(|v| (n.to_owned(), v.to_owned())))
+        .collect()
+}
+
+/// One attribute.
+fn attr(name: &str, value: impl Into<String>) -> (String, String) {
+    (name.to_owned(), value.into())
+}
+
+/// The FMI 3.0 element name of an FMI 2.0 type element.
+fn type_name(fmi2: &str) -> Result<&'static str> {
+    match fmi2 {
+        "Real" => Ok("Float64"),
+        "Integer" => Ok("Int32"),
+        "Boolean" => Ok("Boolean"),
+        "String" => Ok("String"),
+        other => Err(TaskError::msg(format!(
+            "FMI 2.0 type <{other}> has no FMI 3.0 conversion here (Real, Integer, Boolean and String do)"
+        ))),
+    }
+}
+
+/// Value references by 1-based variable index.
+struct Indices(Vec<String>);
+
+impl Indices {
+    fn vr(&self, index: &str, context: &str) -> Result<String> {
+        index
+            .trim()
+            .parse::<usize>()
+            .ok()
+            .and_then(|i| i.checked_sub(1))
+            .and_then(|i| self.0.get(i))
+            .cloned()
+            .ok_or_else(|| {
+                TaskError::msg(format!(
+                    "{context}: index \"{index}\" names no variable (there are {})",
+                    self.0.len()
+                ))
+            })
+    }
+
+    fn vrs(&self, list: &str, context: &str) -> Result<String> {
+        let converted: Result<Vec<String>> = list
+            .split_whitespace()
+            .map(|i| self.vr(i, context))
+            .collect();
+        Ok(converted?.join(" "))
+    }
+}
+
+/// The capability flags of `<ModelExchange>`/`<CoSimulation>` that both interfaces share.
+fn common_capabilities(e: &Element) -> Attrs {
+    let mut attrs = keep(
+        e,
+        &[
+            "modelIdentifier",
+            "needsExecutionTool",
+            "canBeInstantiatedOnlyOncePerProcess",
+        ],
+    );
+    for (fmi2, fmi3) in [
+        ("canGetAndSetFMUstate", "canGetAndSetFMUState"),
+        ("canSerializeFMUstate", "canSerializeFMUState"),
+    ] {
+        if let Some(v) = e.attr(fmi2) {
+            attrs.push(attr(fmi3, v));
+        }
+    }
+    let derivatives = e
+        .attr("providesDirectionalDerivative")
+        .unwrap_or("false")
+        .to_owned();
+    attrs.push(attr("providesDirectionalDerivatives", derivatives.clone()));
+    attrs.push(attr("providesAdjointDerivatives", derivatives));
+    attrs
+}
+
+/// The FMI 3.0 model description of the FMI 2.0 one in `fmi2_xml`.
+pub fn convert(fmi2_xml: &str) -> Result<String> {
+    let root = parse(fmi2_xml)?;
+    if root.name != "fmiModelDescription" || root.attr("fmiVersion") != Some("2.0") {
+        return Err(TaskError::msg(
+            "the source is not an FMI 2.0 model description (<fmiModelDescription fmiVersion=\"2.0\">)",
+        ));
+    }
+    let guid = root
+        .attr("guid")
+        .ok_or_else(|| TaskError::msg("the FMI 2.0 model description has no guid"))?;
+    let variables: Vec<&Element> = root
+        .child("ModelVariables")
+        .map(|m| m.children_named("ScalarVariable").collect())
+        .unwrap_or_default();
+    let indices = Indices(
+        variables
+            .iter()
+            .map(|v| v.attr("valueReference").unwrap_or("").to_owned())
+            .collect(),
+    );
+
+    let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let mut head = vec![attr("fmiVersion", "3.0")];
+    head.extend(keep(&root, &["modelName"]));
+    head.push(attr("instantiationToken", guid));
+    head.extend(keep(
+        &root,
+        &[
+            "description",
+            "author",
+            "version",
+            "copyright",
+            "license",
+            "generationTool",
+            "generationDateAndTime",
+            "variableNamingConvention",
+        ],
+    ));
+    open(&mut out, 0, "fmiModelDescription", &head, false);
+
+    if let Some(me) = root.child("ModelExchange") {
+        let mut attrs = common_capabilities(me);
+        let not_needed = me.attr("completedIntegratorStepNotNeeded") == Some("true");
+        attrs.push(attr(
+            "needsCompletedIntegratorStep",
+            (!not_needed).to_string(),
+        ));
+        open(&mut out, 2, "ModelExchange", &attrs, true);
+    }
+    let cs = root
+        .child("CoSimulation")
+        .ok_or_else(|| TaskError::msg("the FMI 2.0 model description has no <CoSimulation>"))?;
+    let mut attrs = common_capabilities(cs);
+    attrs.extend(keep(cs, &["maxOutputDerivativeOrder"]));
+    attrs.extend(keep(cs, &["canHandleVariableCommunicationStepSize"]));
+    attrs.push(attr("hasEventMode", "false"));
+    attrs.push(attr("providesIntermediateUpdate", "false"));
+    attrs.push(attr("canReturnEarlyAfterIntermediateUpdate", "false"));
+    open(&mut out, 2, "CoSimulation", &attrs, true);
+
+    if let Some(units) = root.child("UnitDefinitions") {
+        copy(&mut out, 2, units);
+    }
+    if let Some(types) = root.child("TypeDefinitions") {
+        open(&mut out, 2, "TypeDefinitions", &[], false);
+        for t in types.children_named("SimpleType") {
+            let element = t
+                .children
+                .first()
+                .ok_or_else(|| TaskError::msg("a <SimpleType> has no type element"))?;
+            let mut attrs = keep(t, &["name", "description"]);
+            attrs.extend(element.attributes.iter().cloned());
+            open(
+                &mut out,
+                4,
+                &format!("{}Type", type_name(&element.name)?),
+                &attrs,
+                true,
+            );
+        }
+        close(&mut out, 2, "TypeDefinitions");
+    }
+    if let Some(categories) = root.child("LogCategories") {
+        copy(&mut out, 2, categories);
+    }
+    if let Some(experiment) = root.child("DefaultExperiment") {
+        copy(&mut out, 2, experiment);
+    }
+
+    open(&mut out, 2, "ModelVariables", &[], false);
+    let time_taken = variables.iter().any(|v| {
+        v.attr("valueReference") == Some(TIME_VALUE_REFERENCE) || v.attr("name") == Some("time")
+    });
+    if time_taken {
+        return Err(TaskError::msg(format!(
+            "a variable is named time or has valueReference {TIME_VALUE_REFERENCE}, which the FMI 3.0 description reserves for the independent variable time"
+        )));
+    }
+    let mut time = vec![
+        attr("name", "time"),
+        attr("valueReference", TIME_VALUE_REFERENCE),
+        attr("description", "Simulation time (the independent variable)"),
+        attr("causality", "independent"),
+        attr("variability", "continuous"),
+    ];
+    let has_seconds = root.child("UnitDefinitions").is_some_and(|u| {
+        u.children_named("Unit")
+            .any(|unit| unit.attr("name") == Some("s"))
+    });
+    if has_seconds {
+        time.push(attr("unit", "s"));
+    }
+    open(&mut out, 4, "Float64", &time, true);
+    for v in &variables {
+        let name = v.attr("name").unwrap_or("?");
+        let element = v
+            .children
+            .iter()
+            .find(|c| c.name != "Annotations")
+            .ok_or_else(|| TaskError::msg(format!("variable {name} has no type element")))?;
+        let kind = type_name(&element.name)?;
+        let mut attrs = keep(
+            v,
+            &[
+                "name",
+                "valueReference",
+                "description",
+                "causality",
+                "variability",
+                "initial",
+                "canHandleMultipleSetPerTimeInstant",
+            ],
+        );
+        let mut string_start = None;
+        for (k, value) in &element.attributes {
+            match k.as_str() {
+                "derivative" => attrs.push(attr(
+                    "derivative",
+                    indices.vr(value, &format!("variable {name}, derivative"))?,
+                )),
+                "start" if kind == "String" => string_start = Some(value.clone()),
+                _ => attrs.push((k.clone(), value.clone())),
+            }
+        }
+        match string_start {
+            None => open(&mut out, 4, kind, &attrs, true),
+            Some(start) => {
+                open(&mut out, 4, kind, &attrs, false);
+                open(&mut out, 6, "Start", &[attr("value", start)], true);
+                close(&mut out, 4, kind);
+            }
+        }
+    }
+    close(&mut out, 2, "ModelVariables");
+
+    open(&mut out, 2, "ModelStructure", &[], false);
+    if let Some(structure) = root.child("ModelStructure") {
+        for (fmi2, fmi3) in [
+            ("Outputs", "Output"),
+            ("Derivatives", "ContinuousStateDerivative"),
+            ("InitialUnknowns", "InitialUnknown"),
+        ] {
+            for unknown in structure
+                .children_named(fmi2)
+                .flat_map(|s| s.children_named("Unknown"))
+            {
+                let context = format!("ModelStructure/{fmi2}");
+                let index = unknown.attr("index").unwrap_or("");
+                let mut attrs = vec![attr("valueReference", indices.vr(index, &context)?)];
+                if let Some(deps) = unknown.attr("dependencies") {
+                    attrs.push(attr("dependencies", indices.vrs(deps, &context)?));
+                }
+                attrs.extend(keep(unknown, &["dependenciesKind"]));
+                open(&mut out, 4, fmi3, &attrs, true);
+            }
+        }
+    }
+    close(&mut out, 2, "ModelStructure");
+    close(&mut out, 0, "fmiModelDescription");
+    Ok(out)
+}
