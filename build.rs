@@ -1,4 +1,5 @@
-//! Reads `modelDescription/modelDescription.xml`, checks it and generates the
+//! Reads `modelDescription/modelDescription.xml` (with the workspace's one
+//! model-description reader, crate `fmi_model_description`), checks it and generates the
 //! Rust variable table (`$OUT_DIR/variables.rs`), so that the Rust code and the
 //! XML shipped in the FMU can never disagree.
 //!
@@ -7,134 +8,10 @@
 //! `f64` field per variable whose `Default` is the XML start values, and
 //! accessors by variant. A value reference maps to a [`RealVar`].
 
-use serde::Deserialize;
+use fmi_model_description::{ModelDescription, ScalarVariable, TypeElement as Real};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
-
-#[derive(Deserialize)]
-struct ModelDescription {
-    #[serde(rename = "@fmiVersion")]
-    fmi_version: String,
-    #[serde(rename = "@guid")]
-    guid: String,
-    #[serde(rename = "CoSimulation")]
-    co_simulation: CoSimulation,
-    #[serde(rename = "UnitDefinitions")]
-    unit_definitions: UnitDefinitions,
-    #[serde(rename = "LogCategories")]
-    log_categories: LogCategories,
-    #[serde(rename = "ModelVariables")]
-    model_variables: ModelVariables,
-    #[serde(rename = "ModelStructure")]
-    model_structure: ModelStructure,
-}
-
-#[derive(Deserialize)]
-struct CoSimulation {
-    #[serde(rename = "@modelIdentifier")]
-    model_identifier: String,
-}
-
-#[derive(Deserialize)]
-struct UnitDefinitions {
-    #[serde(rename = "Unit", default)]
-    units: Vec<Unit>,
-}
-
-#[derive(Deserialize)]
-struct Unit {
-    #[serde(rename = "@name")]
-    name: String,
-    #[serde(rename = "DisplayUnit", default)]
-    display_units: Vec<DisplayUnit>,
-}
-
-#[derive(Deserialize)]
-struct DisplayUnit {
-    #[serde(rename = "@name")]
-    name: String,
-}
-
-#[derive(Deserialize)]
-struct LogCategories {
-    #[serde(rename = "Category", default)]
-    categories: Vec<Category>,
-}
-
-#[derive(Deserialize)]
-struct Category {
-    #[serde(rename = "@name")]
-    name: String,
-}
-
-#[derive(Deserialize)]
-struct ModelVariables {
-    #[serde(rename = "ScalarVariable", default)]
-    variables: Vec<ScalarVariable>,
-}
-
-#[derive(Deserialize)]
-struct ScalarVariable {
-    #[serde(rename = "@name")]
-    name: String,
-    #[serde(rename = "@valueReference")]
-    value_reference: u32,
-    #[serde(rename = "@description")]
-    description: Option<String>,
-    #[serde(rename = "@causality")]
-    causality: String,
-    #[serde(rename = "@variability")]
-    variability: String,
-    #[serde(rename = "@initial")]
-    initial: Option<String>,
-    #[serde(rename = "Real")]
-    real: Option<Real>,
-    #[serde(rename = "Integer")]
-    integer: Option<Integer>,
-    #[serde(rename = "String")]
-    string: Option<StringType>,
-}
-
-#[derive(Deserialize)]
-struct StringType {
-    #[serde(rename = "@start")]
-    start: Option<String>,
-}
-
-#[derive(Deserialize)]
-struct Integer {
-    #[serde(rename = "@start")]
-    start: Option<i32>,
-}
-
-#[derive(Deserialize)]
-struct Real {
-    #[serde(rename = "@unit")]
-    unit: Option<String>,
-    #[serde(rename = "@displayUnit")]
-    display_unit: Option<String>,
-    #[serde(rename = "@start")]
-    start: Option<f64>,
-}
-
-#[derive(Deserialize)]
-struct ModelStructure {
-    #[serde(rename = "Outputs")]
-    outputs: Option<Unknowns>,
-}
-
-#[derive(Deserialize)]
-struct Unknowns {
-    #[serde(rename = "Unknown", default)]
-    unknowns: Vec<Unknown>,
-}
-
-#[derive(Deserialize)]
-struct Unknown {
-    #[serde(rename = "@index")]
-    index: usize,
-}
 
 /// Names the model specification (the plant issue) makes binding.
 fn required_names() -> Vec<String> {
@@ -239,10 +116,24 @@ fn check_real(
             ));
         }
     }
-    if real.start.is_none() {
-        return Err(format!("variable {} needs a start value", v.name));
+    match (v.initial.as_deref(), real.start.is_some()) {
+        (Some("calculated"), true) => Err(format!(
+            "variable {} is calculated and must not have a start value",
+            v.name
+        )),
+        (Some("calculated"), false) => Ok(()),
+        (_, true)
+            if real
+                .start
+                .as_deref()
+                .and_then(|s| s.parse::<f64>().ok())
+                .is_none() =>
+        {
+            Err(format!("the start value of {} is not a number", v.name))
+        }
+        (_, true) => Ok(()),
+        (_, false) => Err(format!("variable {} needs a start value", v.name)),
     }
-    Ok(())
 }
 
 fn check(md: &ModelDescription) -> Result<(), String> {
@@ -250,16 +141,21 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         return Err(format!("fmiVersion must be 2.0, found {}", md.fmi_version));
     }
     let package = std::env::var("CARGO_PKG_NAME").map_err(|e| e.to_string())?;
-    if md.co_simulation.model_identifier != package {
-        return Err(format!(
-            "modelIdentifier {} must equal the crate name {package}",
-            md.co_simulation.model_identifier
-        ));
+    if md.co_simulation.is_none() {
+        return Err("the model description has no CoSimulation element".to_string());
+    }
+    for interface in md.co_simulation.iter().chain(&md.model_exchange) {
+        if interface.model_identifier != package {
+            return Err(format!(
+                "modelIdentifier {} must equal the crate name {package}",
+                interface.model_identifier
+            ));
+        }
     }
     let units: BTreeMap<&str, BTreeSet<&str>> = md
         .unit_definitions
-        .units
         .iter()
+        .flat_map(|u| &u.units)
         .map(|u| {
             (
                 u.name.as_str(),
@@ -282,7 +178,8 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         match (&v.real, &v.integer, &v.string) {
             (Some(real), None, None) => check_real(v, real, &units)?,
             (None, Some(int), None) => {
-                if v.causality != "parameter" || int.start.is_none() {
+                let start = int.start.as_deref().and_then(|s| s.parse::<i32>().ok());
+                if v.causality() != "parameter" || start.is_none() {
                     return Err(format!(
                         "Integer variable {} must be a parameter with a start value",
                         v.name
@@ -290,7 +187,7 @@ fn check(md: &ModelDescription) -> Result<(), String> {
                 }
             }
             (None, None, Some(string)) => {
-                if v.causality != "parameter" || string.start.is_none() {
+                if v.causality() != "parameter" || string.start.is_none() {
                     return Err(format!(
                         "String variable {} must be a parameter with a start value",
                         v.name
@@ -304,8 +201,8 @@ fn check(md: &ModelDescription) -> Result<(), String> {
                 ))
             }
         }
-        match (v.causality.as_str(), v.variability.as_str()) {
-            ("parameter", "fixed" | "tunable") | ("input" | "output", "continuous") => {}
+        match (v.causality(), v.variability()) {
+            ("parameter", "fixed" | "tunable") | ("input" | "output" | "local", "continuous") => {}
             (c, var) => {
                 return Err(format!(
                     "variable {}: causality {c} with variability {var} is not supported",
@@ -313,10 +210,19 @@ fn check(md: &ModelDescription) -> Result<(), String> {
                 ))
             }
         }
-        if v.causality != "input" && v.initial.as_deref() != Some("exact") {
-            return Err(format!("variable {} must have initial=\"exact\"", v.name));
+        let initial_ok = match v.causality() {
+            "input" => v.initial.is_none(),
+            "local" => v.initial.as_deref() == Some("calculated"),
+            _ => v.initial.as_deref() == Some("exact"),
+        };
+        if !initial_ok {
+            return Err(format!(
+                "variable {}: initial={:?} does not fit causality {} (inputs have none, locals are calculated, the rest exact)",
+                v.name, v.initial, v.causality()
+            ));
         }
     }
+    check_derivatives(md)?;
     for name in required_names() {
         if !names.contains(name.as_str()) {
             return Err(format!("required variable {name} is missing"));
@@ -328,11 +234,11 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         .variables
         .iter()
         .enumerate()
-        .filter(|(_, v)| v.causality == "output")
+        .filter(|(_, v)| v.causality() == "output")
         .map(|(i, _)| i + 1)
         .collect();
     let listed: Vec<usize> = md
-        .model_structure
+        .structure()
         .outputs
         .as_ref()
         .map(|o| o.unknowns.iter().map(|u| u.index).collect())
@@ -348,17 +254,86 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         "logStatusFatal",
         "logCalls",
     ] {
-        if !md.log_categories.categories.iter().any(|k| k.name == c) {
+        if !md
+            .log_categories
+            .iter()
+            .flat_map(|l| &l.categories)
+            .any(|k| k.name == c)
+        {
             return Err(format!("log category {c} is missing"));
         }
     }
     Ok(())
 }
 
+/// Each derivative names a continuous Real state that is not itself a
+/// derivative, no state has two, and ModelStructure/Derivatives lists exactly
+/// the derivatives, in order.
+fn check_derivatives(md: &ModelDescription) -> Result<(), String> {
+    let vars = &md.model_variables.variables;
+    let mut states = BTreeSet::new();
+    let mut listed_ders = Vec::new();
+    for (i, v) in vars.iter().enumerate() {
+        let Some(state) = v.real.as_ref().and_then(|r| r.derivative) else {
+            continue;
+        };
+        let target = state
+            .checked_sub(1)
+            .and_then(|k| vars.get(k))
+            .ok_or_else(|| format!("{}: derivative index {state} names no variable", v.name))?;
+        if target
+            .real
+            .as_ref()
+            .map_or(true, |r| r.derivative.is_some())
+            || target.variability() != "continuous"
+        {
+            return Err(format!(
+                "{}: the state {} must be a continuous Real that is not a derivative",
+                v.name, target.name
+            ));
+        }
+        if !states.insert(state) {
+            return Err(format!("state {} has two derivatives", target.name));
+        }
+        if v.causality() != "local" {
+            return Err(format!("derivative {} must be a local", v.name));
+        }
+        listed_ders.push(i + 1);
+    }
+    let listed: Vec<usize> = md
+        .structure()
+        .derivatives
+        .as_ref()
+        .map(|o| o.unknowns.iter().map(|u| u.index).collect())
+        .unwrap_or_default();
+    if listed != listed_ders {
+        return Err(format!(
+            "ModelStructure/Derivatives lists {listed:?}, the derivatives are {listed_ders:?}"
+        ));
+    }
+    if md.model_exchange.is_some() == listed_ders.is_empty() {
+        return Err(
+            "a ModelExchange element needs continuous states, and states need a ModelExchange element"
+                .to_string(),
+        );
+    }
+    Ok(())
+}
+
 fn start(v: &ScalarVariable) -> String {
     match (&v.real, &v.integer) {
-        (Some(r), _) => rust_f64(r.start.unwrap_or(0.0)),
-        (_, Some(i)) => i.start.unwrap_or(0).to_string(),
+        (Some(r), _) => rust_f64(
+            r.start
+                .as_deref()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(0.0),
+        ),
+        (_, Some(i)) => i
+            .start
+            .as_deref()
+            .and_then(|s| s.parse::<i32>().ok())
+            .unwrap_or(0)
+            .to_string(),
         _ => "0".to_string(),
     }
 }
@@ -441,7 +416,7 @@ fn generate_group(out: &mut String, g: &Group) -> std::fmt::Result {
     let tunable: Vec<&str> = g
         .vars
         .iter()
-        .filter(|v| v.variability == "tunable")
+        .filter(|v| v.variability() == "tunable")
         .map(|v| v.name.as_str())
         .collect();
     if tunable.is_empty() {
@@ -497,6 +472,111 @@ fn generate_group(out: &mut String, g: &Group) -> std::fmt::Result {
         writeln!(out, "            {e}::{n} => &mut self.{n},", n = v.name)?;
     }
     writeln!(out, "        }}\n    }}\n}}\n")?;
+    Ok(())
+}
+
+/// A Rust identifier for a variable name: `der(x)` becomes `der_x`.
+fn ident(name: &str) -> String {
+    name.replace('(', "_").replace(')', "")
+}
+
+/// Calculated locals (the Model Exchange states that are not outputs, and the
+/// state derivatives): an enum with names and value references, no values.
+fn generate_locals(
+    out: &mut String,
+    enum_name: &str,
+    what: &str,
+    vars: &[&ScalarVariable],
+) -> std::fmt::Result {
+    let e = enum_name;
+    writeln!(out, "/// The {what} of the model description.")?;
+    writeln!(out, "#[allow(non_camel_case_types)]")?;
+    writeln!(out, "#[derive(Clone, Copy, Debug, PartialEq, Eq)]")?;
+    writeln!(out, "pub enum {e} {{")?;
+    for v in vars {
+        let d = v.description.as_deref().unwrap_or("");
+        let unit = v
+            .real
+            .as_ref()
+            .and_then(|r| r.unit.as_deref())
+            .unwrap_or("");
+        writeln!(out, "    /// `{}`: {d} \\[{unit}\\].", v.name)?;
+        writeln!(out, "    {},", ident(&v.name))?;
+    }
+    writeln!(out, "}}\n")?;
+    writeln!(out, "impl {e} {{")?;
+    writeln!(out, "    /// All variants, in model-description order.")?;
+    writeln!(out, "    pub const ALL: [{e}; {}] = [", vars.len())?;
+    for v in vars {
+        writeln!(out, "        {e}::{},", ident(&v.name))?;
+    }
+    writeln!(out, "    ];\n")?;
+    writeln!(out, "    /// Position in [`Self::ALL`].")?;
+    writeln!(out, "    pub const fn index(self) -> usize {{")?;
+    writeln!(out, "        self as usize")?;
+    writeln!(out, "    }}\n")?;
+    writeln!(out, "    /// The variable's name in the model description.")?;
+    writeln!(out, "    pub const fn name(self) -> &'static str {{")?;
+    writeln!(out, "        match self {{")?;
+    for v in vars {
+        writeln!(out, "            {e}::{} => {:?},", ident(&v.name), v.name)?;
+    }
+    writeln!(out, "        }}\n    }}\n")?;
+    writeln!(out, "    /// The variable's value reference.")?;
+    writeln!(out, "    pub const fn value_reference(self) -> u32 {{")?;
+    writeln!(out, "        match self {{")?;
+    for v in vars {
+        writeln!(
+            out,
+            "            {e}::{} => {},",
+            ident(&v.name),
+            v.value_reference
+        )?;
+    }
+    writeln!(out, "        }}\n    }}\n}}\n")?;
+    Ok(())
+}
+
+/// The continuous states in the order of their derivatives (the Model
+/// Exchange state vector) and the derivatives' value references.
+fn generate_state_vector(out: &mut String, vars: &[ScalarVariable]) -> std::fmt::Result {
+    let pairs: Vec<(u32, u32)> = vars
+        .iter()
+        .filter_map(|d| {
+            let state = d.real.as_ref()?.derivative?;
+            Some((
+                vars.get(state.checked_sub(1)?)?.value_reference,
+                d.value_reference,
+            ))
+        })
+        .collect();
+    let list = |f: fn(&(u32, u32)) -> u32| {
+        pairs
+            .iter()
+            .map(|p| f(p).to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    writeln!(
+        out,
+        "/// Value references of the continuous states, in the order of the Model Exchange state vector."
+    )?;
+    writeln!(
+        out,
+        "pub const STATE_VALUE_REFERENCES: [u32; {}] = [{}];",
+        pairs.len(),
+        list(|p| p.0)
+    )?;
+    writeln!(
+        out,
+        "/// Value references of the state derivatives, in the same order."
+    )?;
+    writeln!(
+        out,
+        "pub const DERIVATIVE_VALUE_REFERENCES: [u32; {}] = [{}];\n",
+        pairs.len(),
+        list(|p| p.1)
+    )?;
     Ok(())
 }
 
@@ -557,9 +637,19 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
     let vars = &md.model_variables.variables;
     let pick = |c: &str| {
         vars.iter()
-            .filter(|v| v.causality == c && v.real.is_some())
+            .filter(|v| v.causality() == c && v.real.is_some())
             .collect::<Vec<_>>()
     };
+    let derivatives: Vec<&ScalarVariable> = vars
+        .iter()
+        .filter(|v| v.real.as_ref().is_some_and(|r| r.derivative.is_some()))
+        .collect();
+    let states: Vec<&ScalarVariable> = vars
+        .iter()
+        .filter(|v| {
+            v.causality() == "local" && v.real.as_ref().is_some_and(|r| r.derivative.is_none())
+        })
+        .collect();
     let groups = [
         Group {
             ty: "f64",
@@ -601,13 +691,13 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
     writeln!(
         out,
         "pub const MODEL_IDENTIFIER: &str = {:?};",
-        md.co_simulation.model_identifier
+        md.model_identifier().unwrap_or_default()
     )?;
     writeln!(out, "/// The declared log categories.")?;
     let cats: Vec<String> = md
         .log_categories
-        .categories
         .iter()
+        .flat_map(|l| &l.categories)
         .map(|c| format!("{:?}", c.name))
         .collect();
     writeln!(
@@ -620,6 +710,14 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
         generate_group(&mut out, g)?;
     }
     generate_string_parameters(&mut out, vars)?;
+    generate_locals(
+        &mut out,
+        "Local",
+        "continuous states that are not outputs (calculated locals)",
+        &states,
+    )?;
+    generate_locals(&mut out, "Derivative", "state derivatives", &derivatives)?;
+    generate_state_vector(&mut out, vars)?;
     writeln!(out, "impl IntParam {{")?;
     writeln!(
         out,
@@ -645,6 +743,10 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
         writeln!(out, "    /// One of the {}.", g.what)?;
         writeln!(out, "    {e}({e}),", e = g.enum_name)?;
     }
+    writeln!(out, "    /// A continuous state that is not an output.")?;
+    writeln!(out, "    Local(Local),")?;
+    writeln!(out, "    /// A state derivative.")?;
+    writeln!(out, "    Derivative(Derivative),")?;
     writeln!(out, "}}\n")?;
     writeln!(out, "impl RealVar {{")?;
     writeln!(
@@ -667,10 +769,22 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
             )?;
         }
     }
+    for (e, list) in [("Local", &states), ("Derivative", &derivatives)] {
+        for v in list.iter() {
+            writeln!(
+                out,
+                "            {} => Some(RealVar::{e}({e}::{})),",
+                v.value_reference,
+                ident(&v.name)
+            )?;
+        }
+    }
     writeln!(out, "            _ => None,\n        }}\n    }}\n")?;
     writeln!(out, "    /// The variable's name in the model description.")?;
     writeln!(out, "    pub const fn name(self) -> &'static str {{")?;
     writeln!(out, "        match self {{")?;
+    writeln!(out, "            RealVar::Local(var) => var.name(),")?;
+    writeln!(out, "            RealVar::Derivative(var) => var.name(),")?;
     for g in &groups {
         writeln!(
             out,
@@ -689,8 +803,7 @@ fn main() {
     let result = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))
         .and_then(|text| {
-            quick_xml::de::from_str::<ModelDescription>(&text)
-                .map_err(|e| format!("cannot parse {}: {e}", path.display()))
+            ModelDescription::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
         })
         .and_then(|md| {
             check(&md)?;

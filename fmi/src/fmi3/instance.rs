@@ -79,6 +79,10 @@ fn settable(mode: State) -> impl Fn(Variable) -> Result<(), String> {
             "{} is a calculated output and cannot be set",
             var.name
         )),
+        (Access::CalculatedLocal, _) => Err(format!(
+            "{} is calculated by the model and cannot be set (continuous states are set with fmi3SetContinuousStates)",
+            var.name
+        )),
         (_, State::Instantiated | State::InitializationMode) => Ok(()),
         (Access::Input, _) => Ok(()),
         (Access::TunableParameter, State::ContinuousTimeMode) => Err(format!(
@@ -101,14 +105,25 @@ fn settable(mode: State) -> impl Fn(Variable) -> Result<(), String> {
 impl<M: Model> Instance<M> {
     /// A new instance in mode `Instantiated`.
     pub fn new(logger: Logger, interface: Interface, resources: Option<PathBuf>) -> Instance<M> {
+        let mut core = Core::new(logger, resources);
+        core.model = Self::fresh_model(interface);
         Instance {
-            core: Core::new(logger, resources),
+            core,
             machine: Machine {
                 interface,
                 mode: State::Instantiated,
             },
             stop_time: None,
         }
+    }
+
+    /// A model with every start value, told whether it serves Model Exchange.
+    fn fresh_model(interface: Interface) -> M {
+        let mut model = M::new();
+        if interface == Interface::ModelExchange {
+            model.use_model_exchange();
+        }
+        model
     }
 
     /// The instance's logger.
@@ -245,7 +260,7 @@ impl<M: Model> Instance<M> {
     /// `fmi3Reset`: back to `Instantiated` with every start value restored.
     /// Saved FMU states stay valid.
     pub fn reset(&mut self) -> fmi3Status {
-        self.core.model = M::new();
+        self.core.model = Self::fresh_model(self.machine.interface);
         self.stop_time = None;
         self.machine.mode = State::Instantiated;
         fmi3OK
@@ -466,8 +481,10 @@ impl<M: Model> Instance<M> {
         if let Err(status) = self.check_nx(Call::GetContinuousStates, x.len()) {
             return status;
         }
-        self.core.model.get_continuous_states(x);
-        fmi3OK
+        match self.core.model.get_continuous_states(x) {
+            Ok(()) => fmi3OK,
+            Err(why) => self.refuse(Call::GetContinuousStates, &why),
+        }
     }
 
     /// `fmi3GetContinuousStateDerivatives`.
