@@ -1,0 +1,1095 @@
+//! The FMI 3.0 API of the plant as an importer sees it: the built shared
+//! library `target/<profile>/libamc_rov_iv.so` (the same one that exports
+//! FMI 2.0) is loaded with `libloading`, every function is resolved by its
+//! C name and called only through the resulting pointers, with the C
+//! signatures of `fmi3FunctionTypes.h` declared here, and a C-ABI
+//! `fmi3LogMessageCallback` records what the FMU reports.
+//!
+//! Build the library first: `cargo build --release --lib`.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+use libloading::Library;
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::path::PathBuf;
+use std::ptr::{null, null_mut};
+use std::sync::{Mutex, OnceLock};
+
+const OK: c_int = 0;
+const ERROR: c_int = 3;
+
+type Instance = *mut c_void;
+type State = *mut c_void;
+type Vr = u32;
+/// `fmi3Boolean` is C `bool`: one byte.
+type Bool = u8;
+
+type LogFn = unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
+type InstantiateMeFn = unsafe extern "C" fn(
+    *const c_char,
+    *const c_char,
+    *const c_char,
+    Bool,
+    Bool,
+    *mut c_void,
+    Option<LogFn>,
+) -> Instance;
+type InstantiateCsFn = unsafe extern "C" fn(
+    *const c_char,
+    *const c_char,
+    *const c_char,
+    Bool,
+    Bool,
+    Bool,
+    Bool,
+    *const Vr,
+    usize,
+    *mut c_void,
+    Option<LogFn>,
+    *const c_void,
+) -> Instance;
+type InstanceFn = unsafe extern "C" fn(Instance) -> c_int;
+type EnterInitFn = unsafe extern "C" fn(Instance, Bool, f64, f64, Bool, f64) -> c_int;
+type GetF64Fn = unsafe extern "C" fn(Instance, *const Vr, usize, *mut f64, usize) -> c_int;
+type SetF64Fn = unsafe extern "C" fn(Instance, *const Vr, usize, *const f64, usize) -> c_int;
+/// Any typed getter, with its value array as bytes (never touched on refusal).
+type GetAnyFn = unsafe extern "C" fn(Instance, *const Vr, usize, *mut c_void, usize) -> c_int;
+type DoStepFn = unsafe extern "C" fn(
+    Instance,
+    f64,
+    f64,
+    Bool,
+    *mut Bool,
+    *mut Bool,
+    *mut Bool,
+    *mut f64,
+) -> c_int;
+type ArrayFn = unsafe extern "C" fn(Instance, *mut f64, usize) -> c_int;
+type SetArrayFn = unsafe extern "C" fn(Instance, *const f64, usize) -> c_int;
+type CountFn = unsafe extern "C" fn(Instance, *mut usize) -> c_int;
+type UpdateFn = unsafe extern "C" fn(
+    Instance,
+    *mut Bool,
+    *mut Bool,
+    *mut Bool,
+    *mut Bool,
+    *mut Bool,
+    *mut f64,
+) -> c_int;
+type CompletedFn = unsafe extern "C" fn(Instance, Bool, *mut Bool, *mut Bool) -> c_int;
+type DerivativeFn = unsafe extern "C" fn(
+    Instance,
+    *const Vr,
+    usize,
+    *const Vr,
+    usize,
+    *const f64,
+    usize,
+    *mut f64,
+    usize,
+) -> c_int;
+type GetStateFn = unsafe extern "C" fn(Instance, *mut State) -> c_int;
+type SetStateFn = unsafe extern "C" fn(Instance, State) -> c_int;
+type SizeFn = unsafe extern "C" fn(Instance, State, *mut usize) -> c_int;
+type SerializeFn = unsafe extern "C" fn(Instance, State, *mut u8, usize) -> c_int;
+type DeserializeFn = unsafe extern "C" fn(Instance, *const u8, usize, *mut State) -> c_int;
+
+/// The FMI 2.0 functions the trajectory comparison needs.
+type Fmi2InstantiateFn = unsafe extern "C" fn(
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const Fmi2Callbacks,
+    c_int,
+    c_int,
+) -> Instance;
+
+#[repr(C)]
+struct Fmi2Callbacks {
+    logger: *const c_void,
+    allocate: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    free: Option<unsafe extern "C" fn(*mut c_void)>,
+    step_finished: *const c_void,
+    environment: *mut c_void,
+}
+
+extern "C" {
+    fn calloc(count: usize, size: usize) -> *mut c_void;
+    fn free(ptr: *mut c_void);
+}
+
+/// Every FMI 3.0 function name (fmi3FunctionTypes.h).
+const ALL: [&str; 75] = [
+    "fmi3GetVersion",
+    "fmi3SetDebugLogging",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3FreeInstance",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3EnterEventMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt8",
+    "fmi3GetUInt8",
+    "fmi3GetInt16",
+    "fmi3GetUInt16",
+    "fmi3GetInt32",
+    "fmi3GetUInt32",
+    "fmi3GetInt64",
+    "fmi3GetUInt64",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3GetBinary",
+    "fmi3GetClock",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt8",
+    "fmi3SetUInt8",
+    "fmi3SetInt16",
+    "fmi3SetUInt16",
+    "fmi3SetInt32",
+    "fmi3SetUInt32",
+    "fmi3SetInt64",
+    "fmi3SetUInt64",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3SetBinary",
+    "fmi3SetClock",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3EnterConfigurationMode",
+    "fmi3ExitConfigurationMode",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
+    "fmi3ActivateModelPartition",
+];
+
+fn library() -> &'static Library {
+    static LIB: OnceLock<Library> = OnceLock::new();
+    LIB.get_or_init(|| {
+        let exe = std::env::current_exe().unwrap();
+        let path: PathBuf = exe
+            .parent()
+            .unwrap()
+            .parent()
+            .unwrap()
+            .join("libamc_rov_iv.so");
+        assert!(
+            path.is_file(),
+            "{} is missing: cargo build --release --lib",
+            path.display()
+        );
+        // SAFETY: the FMU's library; loading it runs no initialisation with
+        // preconditions, and it stays loaded (the static is never dropped).
+        unsafe { Library::new(&path) }.unwrap()
+    })
+}
+
+/// The function `name` as type `T`.
+fn f<T: Copy>(name: &str) -> T {
+    // SAFETY: every call site gives `T` as the signature fmi3FunctionTypes.h
+    // (or fmi2FunctionTypes.h) declares for `name`.
+    *unsafe { library().get::<T>(name.as_bytes()) }.unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// The plant's FMI 2.0 model description (the one source of the FMI 3.0 one).
+fn model_description() -> &'static str {
+    static XML: OnceLock<String> = OnceLock::new();
+    XML.get_or_init(|| {
+        std::fs::read_to_string(
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("modelDescription/modelDescription.xml"),
+        )
+        .unwrap()
+    })
+}
+
+fn attribute<'a>(text: &'a str, name: &str) -> Option<&'a str> {
+    let key = format!(" {name}=\"");
+    let start = text.find(&key)? + key.len();
+    text[start..].split('"').next()
+}
+
+/// (name, value reference, derivative index) of every variable, in order.
+fn variables() -> Vec<(String, Vr, Option<usize>)> {
+    model_description()
+        .split("<ScalarVariable")
+        .skip(1)
+        .map(|block| {
+            let block = block.split("</ScalarVariable>").next().unwrap();
+            (
+                attribute(block, "name").unwrap().to_owned(),
+                attribute(block, "valueReference").unwrap().parse().unwrap(),
+                attribute(block, "derivative").map(|d| d.parse().unwrap()),
+            )
+        })
+        .collect()
+}
+
+fn vr(name: &str) -> Vr {
+    variables()
+        .into_iter()
+        .find(|(n, _, _)| n == name)
+        .unwrap_or_else(|| panic!("no variable {name}"))
+        .1
+}
+
+/// (state, derivative) value references, in model-description order.
+fn state_pairs() -> Vec<(Vr, Vr)> {
+    let vars = variables();
+    vars.iter()
+        .filter_map(|(_, d, of)| of.map(|i| (vars[i - 1].1, *d)))
+        .collect()
+}
+
+fn token() -> CString {
+    CString::new(attribute(model_description(), "guid").unwrap()).unwrap()
+}
+
+/// What one instance's logger received.
+#[derive(Default)]
+struct Log(Mutex<Vec<(c_int, String)>>);
+
+impl Log {
+    fn errors_containing(&self, parts: &[&str]) -> usize {
+        self.0
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|(s, m)| *s == ERROR && parts.iter().all(|p| m.contains(p)))
+            .count()
+    }
+
+    fn assert_error(&self, parts: &[&str]) {
+        assert!(
+            self.errors_containing(parts) > 0,
+            "no error log with {parts:?}: {:#?}",
+            self.0.lock().unwrap()
+        );
+    }
+}
+
+unsafe extern "C" fn record(
+    env: *mut c_void,
+    status: c_int,
+    _: *const c_char,
+    message: *const c_char,
+) {
+    // SAFETY: `env` is the `Log` the test passed at instantiation, alive for
+    // the instance; `message` is a NUL-terminated string from the FMU.
+    let (log, text) = unsafe { (&*(env as *const Log), CStr::from_ptr(message)) };
+    log.0
+        .lock()
+        .unwrap()
+        .push((status, text.to_string_lossy().into_owned()));
+}
+
+/// One FMI 3.0 instance with its log.
+struct Fmu {
+    c: Instance,
+    log: Box<Log>,
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        // SAFETY: `c` is live and freed once.
+        unsafe { f::<unsafe extern "C" fn(Instance)>("fmi3FreeInstance")(self.c) }
+    }
+}
+
+fn cs_with(
+    event_mode: Bool,
+    early_return: Bool,
+    token: &CStr,
+    log: Box<Log>,
+) -> (Instance, Box<Log>) {
+    let env = &*log as *const Log as *mut c_void;
+    // SAFETY: valid strings, a valid callback and environment.
+    let c = unsafe {
+        f::<InstantiateCsFn>("fmi3InstantiateCoSimulation")(
+            c"cs".as_ptr(),
+            token.as_ptr(),
+            null(),
+            0,
+            0,
+            event_mode,
+            early_return,
+            null(),
+            0,
+            env,
+            Some(record),
+            null(),
+        )
+    };
+    (c, log)
+}
+
+fn cs() -> Fmu {
+    let (c, log) = cs_with(0, 0, &token(), Box::default());
+    assert!(!c.is_null());
+    Fmu { c, log }
+}
+
+fn me() -> Fmu {
+    let log: Box<Log> = Box::default();
+    let env = &*log as *const Log as *mut c_void;
+    let t = token();
+    // SAFETY: valid strings, a valid callback and environment.
+    let c = unsafe {
+        f::<InstantiateMeFn>("fmi3InstantiateModelExchange")(
+            c"me".as_ptr(),
+            t.as_ptr(),
+            null(),
+            0,
+            0,
+            env,
+            Some(record),
+        )
+    };
+    assert!(!c.is_null(), "{:?}", log.0.lock().unwrap());
+    Fmu { c, log }
+}
+
+impl Fmu {
+    fn call(&self, name: &str) -> c_int {
+        // SAFETY: a function of one instance argument, on a live instance.
+        unsafe { f::<InstanceFn>(name)(self.c) }
+    }
+
+    fn init(&self) {
+        // SAFETY: live instance.
+        let s =
+            unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(self.c, 0, 0.0, 0.0, 0, 0.0) };
+        assert_eq!(s, OK);
+        assert_eq!(self.call("fmi3ExitInitializationMode"), OK);
+    }
+
+    fn get(&self, vrs: &[Vr]) -> (c_int, Vec<f64>) {
+        let mut out = vec![-7.0; vrs.len()];
+        // SAFETY: both arrays hold vrs.len() elements.
+        let s = unsafe {
+            f::<GetF64Fn>("fmi3GetFloat64")(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                out.as_mut_ptr(),
+                out.len(),
+            )
+        };
+        (s, out)
+    }
+
+    fn set(&self, vrs: &[Vr], values: &[f64]) -> c_int {
+        // SAFETY: the arrays hold as many elements as passed.
+        unsafe {
+            f::<SetF64Fn>("fmi3SetFloat64")(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        }
+    }
+
+    fn step(&self, t: f64, h: f64) -> (c_int, f64) {
+        let (mut a, mut b, mut e, mut last) = (9u8, 9u8, 9u8, f64::NAN);
+        // SAFETY: four writable out-arguments.
+        let s = unsafe {
+            f::<DoStepFn>("fmi3DoStep")(self.c, t, h, 0, &mut a, &mut b, &mut e, &mut last)
+        };
+        if s == OK {
+            assert_eq!(
+                (a, b, e),
+                (0, 0, 0),
+                "eventHandlingNeeded, terminateSimulation, earlyReturn"
+            );
+        }
+        (s, last)
+    }
+
+    fn array(&self, name: &str, n: usize) -> (c_int, Vec<f64>) {
+        let mut out = vec![-7.0; n];
+        // SAFETY: `out` holds n writable elements.
+        let s = unsafe { f::<ArrayFn>(name)(self.c, out.as_mut_ptr(), n) };
+        (s, out)
+    }
+
+    fn nx(&self) -> usize {
+        let mut n = usize::MAX;
+        // SAFETY: writable out-argument.
+        assert_eq!(
+            unsafe { f::<CountFn>("fmi3GetNumberOfContinuousStates")(self.c, &mut n) },
+            OK
+        );
+        n
+    }
+
+    fn save(&self) -> State {
+        let mut s: State = null_mut();
+        // SAFETY: writable slot holding NULL.
+        assert_eq!(
+            unsafe { f::<GetStateFn>("fmi3GetFMUState")(self.c, &mut s) },
+            OK
+        );
+        s
+    }
+
+    fn serialize(&self, s: State) -> Vec<u8> {
+        let mut n = 0;
+        // SAFETY: writable size; then a buffer of exactly that size.
+        unsafe {
+            assert_eq!(
+                f::<SizeFn>("fmi3SerializedFMUStateSize")(self.c, s, &mut n),
+                OK
+            );
+            let mut bytes = vec![0u8; n];
+            assert_eq!(
+                f::<SerializeFn>("fmi3SerializeFMUState")(self.c, s, bytes.as_mut_ptr(), n),
+                OK
+            );
+            bytes
+        }
+    }
+
+    fn deserialize(&self, bytes: &[u8]) -> (c_int, State) {
+        let mut s: State = null_mut();
+        // SAFETY: readable bytes and a writable slot.
+        let status = unsafe {
+            f::<DeserializeFn>("fmi3DeserializeFMUState")(
+                self.c,
+                bytes.as_ptr(),
+                bytes.len(),
+                &mut s,
+            )
+        };
+        (status, s)
+    }
+}
+
+fn outputs() -> Vec<Vr> {
+    [
+        "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "T1", "T2", "T3",
+    ]
+    .iter()
+    .map(|n| vr(n))
+    .collect()
+}
+
+#[test]
+fn the_library_exports_all_75_functions_and_says_3_0() {
+    for name in ALL {
+        let _: unsafe extern "C" fn() = f(name);
+    }
+    // SAFETY: no arguments; a static string.
+    let version = unsafe {
+        CStr::from_ptr(f::<unsafe extern "C" fn() -> *const c_char>(
+            "fmi3GetVersion",
+        )())
+    };
+    assert_eq!(version.to_str().unwrap(), "3.0");
+}
+
+/// The turn manoeuvre through FMI 3.0 Co-Simulation and FMI 2.0
+/// Co-Simulation of the same library, same inputs and steps: every output
+/// after every step is the same bit pattern.
+#[test]
+fn co_simulation_trajectory_is_bit_identical_to_fmi2() {
+    let inputs = [vr("u1"), vr("u2"), vr("u3")];
+    let values = [12.0, 4.0, 3.0];
+    let outs = outputs();
+    let h = 0.01;
+    let steps = 500;
+
+    let fmu = cs();
+    assert_eq!(fmu.set(&inputs, &values), OK);
+    fmu.init();
+    let mut fmi3 = Vec::new();
+    for k in 0..steps {
+        let t = k as f64 * h;
+        let (s, last) = fmu.step(t, h);
+        assert_eq!(s, OK);
+        assert_eq!(last, t + h, "lastSuccessfulTime");
+        fmi3.push(fmu.get(&outs).1);
+    }
+
+    let callbacks = Fmi2Callbacks {
+        logger: null(),
+        allocate: Some(calloc),
+        free: Some(free),
+        step_finished: null(),
+        environment: null_mut(),
+    };
+    let guid = token();
+    // SAFETY: FMI 2.0 calls with valid arguments, on the instance made here.
+    let fmi2 = unsafe {
+        let c = f::<Fmi2InstantiateFn>("fmi2Instantiate")(
+            c"two".as_ptr(),
+            1,
+            guid.as_ptr(),
+            null(),
+            &callbacks,
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        let set = f::<unsafe extern "C" fn(Instance, *const Vr, usize, *const f64) -> c_int>(
+            "fmi2SetReal",
+        );
+        let get =
+            f::<unsafe extern "C" fn(Instance, *const Vr, usize, *mut f64) -> c_int>("fmi2GetReal");
+        let step = f::<unsafe extern "C" fn(Instance, f64, f64, c_int) -> c_int>("fmi2DoStep");
+        assert_eq!(set(c, inputs.as_ptr(), 3, values.as_ptr()), OK);
+        let setup = f::<unsafe extern "C" fn(Instance, c_int, f64, f64, c_int, f64) -> c_int>(
+            "fmi2SetupExperiment",
+        );
+        assert_eq!(setup(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(f::<InstanceFn>("fmi2EnterInitializationMode")(c), OK);
+        assert_eq!(f::<InstanceFn>("fmi2ExitInitializationMode")(c), OK);
+        let mut rows = Vec::new();
+        for k in 0..steps {
+            assert_eq!(step(c, k as f64 * h, h, 1), OK);
+            let mut row = vec![0.0; outs.len()];
+            assert_eq!(get(c, outs.as_ptr(), outs.len(), row.as_mut_ptr()), OK);
+            rows.push(row);
+        }
+        f::<unsafe extern "C" fn(Instance)>("fmi2FreeInstance")(c);
+        rows
+    };
+    for (k, (a, b)) in fmi3.iter().zip(&fmi2).enumerate() {
+        let same = a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        assert!(same, "step {k}: FMI 3.0 {a:?} != FMI 2.0 {b:?}");
+    }
+    // It did turn: the check is not on a vehicle at rest.
+    let last = fmi3.last().unwrap();
+    assert!(
+        last[5].abs() > 1.0 && last[6] > 0.1,
+        "psi {} u {}",
+        last[5],
+        last[6]
+    );
+}
+
+#[test]
+fn model_exchange_calling_sequence() {
+    let fmu = me();
+    let pairs = state_pairs();
+    assert_eq!(fmu.nx(), pairs.len());
+    let n = pairs.len();
+    // Before initialization ME functions of later modes are refused.
+    assert_eq!(fmu.call("fmi3EnterContinuousTimeMode"), ERROR);
+    fmu.log
+        .assert_error(&["fmi3EnterContinuousTimeMode", "Instantiated"]);
+    assert_eq!(fmu.set(&[vr("u")], &[0.3]), OK);
+    fmu.init();
+    // Event Mode: the update reports nothing to iterate.
+    let mut flags = [9u8; 5];
+    let mut next = f64::NAN;
+    // SAFETY: six writable out-arguments.
+    let s = unsafe {
+        let [a, b, c, d, e] = &mut flags;
+        f::<UpdateFn>("fmi3UpdateDiscreteStates")(fmu.c, a, b, c, d, e, &mut next)
+    };
+    assert_eq!(s, OK);
+    assert_eq!((flags[0], flags[1], flags[2], flags[4]), (0, 0, 0, 0));
+    // Continuous states may only be set in Continuous-Time Mode.
+    let (s, x0) = fmu.array("fmi3GetContinuousStates", n);
+    assert_eq!(s, OK);
+    // SAFETY: `x0` holds n values.
+    assert_eq!(
+        unsafe { f::<SetArrayFn>("fmi3SetContinuousStates")(fmu.c, x0.as_ptr(), n) },
+        ERROR
+    );
+    fmu.log
+        .assert_error(&["fmi3SetContinuousStates", "EventMode"]);
+    assert_eq!(fmu.call("fmi3EnterContinuousTimeMode"), OK);
+
+    // At rest, heading 0, surge 0.3 m/s: der(x) = 0.3 exactly (R = I).
+    let (s, dx) = fmu.array("fmi3GetContinuousStateDerivatives", n);
+    assert_eq!(s, OK);
+    let ix = pairs
+        .iter()
+        .position(|&(state, _)| state == vr("x"))
+        .unwrap();
+    assert_eq!(dx[ix], 0.3);
+    // The derivative variables read through fmi3GetFloat64 are the same numbers.
+    let ders: Vec<Vr> = pairs.iter().map(|&(_, d)| d).collect();
+    assert_eq!(fmu.get(&ders), (OK, dx.clone()));
+
+    // A few explicit Euler steps, as an importer's integrator makes them.
+    let h = 1e-3;
+    let mut x = x0.clone();
+    for k in 1..=10 {
+        let (_, d) = fmu.array("fmi3GetContinuousStateDerivatives", n);
+        for (xi, di) in x.iter_mut().zip(&d) {
+            *xi += h * di;
+        }
+        // SAFETY: live instance; `x` holds n values; two writable flags.
+        unsafe {
+            assert_eq!(
+                f::<unsafe extern "C" fn(Instance, f64) -> c_int>("fmi3SetTime")(
+                    fmu.c,
+                    k as f64 * h
+                ),
+                OK
+            );
+            assert_eq!(
+                f::<SetArrayFn>("fmi3SetContinuousStates")(fmu.c, x.as_ptr(), n),
+                OK
+            );
+            let (mut ev, mut term) = (9u8, 9u8);
+            assert_eq!(
+                f::<CompletedFn>("fmi3CompletedIntegratorStep")(fmu.c, 1, &mut ev, &mut term),
+                OK
+            );
+            assert_eq!((ev, term), (0, 0));
+        }
+    }
+    assert_eq!(fmu.array("fmi3GetContinuousStates", n), (OK, x.clone()));
+    assert!((fmu.get(&[vr("x")]).1[0] - 0.003).abs() < 1e-4);
+
+    // Wrong nx, NaN states: refused, states kept.
+    for bad in [n - 1, n + 1] {
+        let v = vec![0.0; bad];
+        // SAFETY: `v` holds `bad` values.
+        assert_eq!(
+            unsafe { f::<SetArrayFn>("fmi3SetContinuousStates")(fmu.c, v.as_ptr(), bad) },
+            ERROR
+        );
+        assert_eq!(fmu.array("fmi3GetContinuousStateDerivatives", bad).0, ERROR);
+    }
+    fmu.log.assert_error(&[
+        "fmi3SetContinuousStates",
+        &format!("nContinuousStates = {}", n - 1),
+    ]);
+    let mut nan = x.clone();
+    nan[2] = f64::NAN;
+    // SAFETY: `nan` holds n values.
+    assert_eq!(
+        unsafe { f::<SetArrayFn>("fmi3SetContinuousStates")(fmu.c, nan.as_ptr(), n) },
+        ERROR
+    );
+    fmu.log
+        .assert_error(&["fmi3SetContinuousStates", "not a finite number"]);
+    assert_eq!(fmu.array("fmi3GetContinuousStates", n), (OK, x.clone()));
+    // No event indicators.
+    assert_eq!(fmu.array("fmi3GetEventIndicators", 0).0, OK);
+    assert_eq!(fmu.array("fmi3GetEventIndicators", 1).0, ERROR);
+    // Tunable parameters wait for Event Mode; inputs do not.
+    assert_eq!(fmu.set(&[vr("X_u")], &[-11.0]), ERROR);
+    fmu.log
+        .assert_error(&["fmi3SetFloat64", "X_u", "ContinuousTimeMode"]);
+    assert_eq!(fmu.set(&[vr("u1")], &[5.0]), OK);
+    // Co-Simulation functions belong to the other interface.
+    assert_eq!(fmu.step(0.01, 0.01).0, ERROR);
+    fmu.log
+        .assert_error(&["fmi3DoStep", "CoSimulation", "fmi3InstantiateModelExchange"]);
+    assert_eq!(fmu.call("fmi3EnterEventMode"), OK);
+    assert_eq!(fmu.set(&[vr("X_u")], &[-11.0]), OK);
+    assert_eq!(fmu.call("fmi3Terminate"), OK);
+    assert_eq!(fmu.call("fmi3Reset"), OK);
+    assert_eq!(fmu.get(&[vr("x")]).0, ERROR);
+}
+
+#[test]
+fn directional_and_adjoint_derivatives_agree() {
+    let fmu = me();
+    fmu.set(
+        &[vr("u"), vr("r"), vr("u1"), vr("u2")],
+        &[0.3, 0.2, 12.0, 6.0],
+    );
+    fmu.init();
+    assert_eq!(fmu.call("fmi3EnterContinuousTimeMode"), OK);
+    let pairs = state_pairs();
+    let unknowns: Vec<Vr> = pairs.iter().map(|&(_, d)| d).collect();
+    let mut knowns: Vec<Vr> = pairs.iter().map(|&(s, _)| s).collect();
+    knowns.extend([vr("u1"), vr("u2"), vr("u3")]);
+    let (nu, nk) = (unknowns.len(), knowns.len());
+    let derivative = |name: &str, seed: &[f64], out: &mut [f64]| -> c_int {
+        // SAFETY: the arrays hold as many elements as passed.
+        unsafe {
+            f::<DerivativeFn>(name)(
+                fmu.c,
+                unknowns.as_ptr(),
+                nu,
+                knowns.as_ptr(),
+                nk,
+                seed.as_ptr(),
+                seed.len(),
+                out.as_mut_ptr(),
+                out.len(),
+            )
+        }
+    };
+    // w . (J v) = (J^T w) . v for pseudo-random v, w.
+    let v: Vec<f64> = (0..nk)
+        .map(|i| ((i * 37 % 11) as f64 - 5.0) / 7.0)
+        .collect();
+    let w: Vec<f64> = (0..nu)
+        .map(|i| ((i * 53 % 13) as f64 - 6.0) / 5.0)
+        .collect();
+    let mut jv = vec![0.0; nu];
+    let mut jtw = vec![0.0; nk];
+    assert_eq!(derivative("fmi3GetDirectionalDerivative", &v, &mut jv), OK);
+    assert_eq!(derivative("fmi3GetAdjointDerivative", &w, &mut jtw), OK);
+    let lhs: f64 = w.iter().zip(&jv).map(|(a, b)| a * b).sum();
+    let rhs: f64 = jtw.iter().zip(&v).map(|(a, b)| a * b).sum();
+    assert!(lhs.abs() > 1e-3, "a trivial Jacobian proves nothing: {lhs}");
+    assert!(
+        (lhs - rhs).abs() <= 1e-12 * lhs.abs().max(1.0),
+        "{lhs} vs {rhs}"
+    );
+    // d der(x) / d u = 1 at psi = 0, level (R = I).
+    let ix = knowns.iter().position(|&k| k == vr("u")).unwrap();
+    let mut e = vec![0.0; nk];
+    e[ix] = 1.0;
+    assert_eq!(derivative("fmi3GetDirectionalDerivative", &e, &mut jv), OK);
+    let dx = pairs.iter().position(|&(s, _)| s == vr("x")).unwrap();
+    assert!((jv[dx] - 1.0).abs() < 1e-12, "{}", jv[dx]);
+    // Wrong nSeed and NaN seeds are refused, nothing written.
+    let mut untouched = vec![-7.0; nu];
+    assert_eq!(
+        derivative("fmi3GetDirectionalDerivative", &v[1..], &mut untouched),
+        ERROR
+    );
+    fmu.log
+        .assert_error(&["fmi3GetDirectionalDerivative", "nSeed"]);
+    let mut bad = v.clone();
+    bad[0] = f64::INFINITY;
+    assert_eq!(
+        derivative("fmi3GetDirectionalDerivative", &bad, &mut untouched),
+        ERROR
+    );
+    assert!(untouched.iter().all(|&x| x == -7.0));
+}
+
+#[test]
+fn derivative_value_references_are_all_checked_before_writing() {
+    let fmu = me();
+    fmu.init();
+    let good = state_pairs()[0];
+    let unknowns = [good.1, 999_999];
+    let knowns = [good.0];
+    let seed = [1.0];
+    let mut out = [-7.0, -7.0];
+    // SAFETY: the arrays hold as many elements as passed.
+    let s = unsafe {
+        f::<DerivativeFn>("fmi3GetDirectionalDerivative")(
+            fmu.c,
+            unknowns.as_ptr(),
+            2,
+            knowns.as_ptr(),
+            1,
+            seed.as_ptr(),
+            1,
+            out.as_mut_ptr(),
+            2,
+        )
+    };
+    assert_eq!(s, ERROR);
+    assert_eq!(
+        out,
+        [-7.0, -7.0],
+        "nothing written before the unknown reference was found"
+    );
+    fmu.log
+        .assert_error(&["fmi3GetDirectionalDerivative", "999999"]);
+}
+
+#[test]
+fn null_pointers_are_refused() {
+    // NULL instance.
+    for name in [
+        "fmi3ExitInitializationMode",
+        "fmi3Terminate",
+        "fmi3Reset",
+        "fmi3EnterEventMode",
+    ] {
+        // SAFETY: NULL is the one invalid instance the FMU must check.
+        assert_eq!(
+            unsafe { f::<InstanceFn>(name)(null_mut()) },
+            ERROR,
+            "{name}"
+        );
+    }
+    let fmu = cs();
+    fmu.init();
+    // NULL arrays with n > 0.
+    // SAFETY: NULL arrays with announced lengths, which the FMU must refuse.
+    unsafe {
+        let mut v = [0.0];
+        assert_eq!(
+            f::<GetF64Fn>("fmi3GetFloat64")(fmu.c, null(), 1, v.as_mut_ptr(), 1),
+            ERROR
+        );
+        let r = [vr("x")];
+        assert_eq!(
+            f::<GetF64Fn>("fmi3GetFloat64")(fmu.c, r.as_ptr(), 1, null_mut(), 1),
+            ERROR
+        );
+        assert_eq!(
+            f::<SetF64Fn>("fmi3SetFloat64")(fmu.c, r.as_ptr(), 1, null(), 1),
+            ERROR
+        );
+        // NULL out-arguments of fmi3DoStep: refused before stepping.
+        let (mut a, mut b, mut c) = (0u8, 0u8, 0u8);
+        let s = f::<DoStepFn>("fmi3DoStep")(fmu.c, 0.0, 0.1, 0, &mut a, &mut b, &mut c, null_mut());
+        assert_eq!(s, ERROR);
+        assert_eq!(f::<GetStateFn>("fmi3GetFMUState")(fmu.c, null_mut()), ERROR);
+        assert_eq!(f::<SetStateFn>("fmi3SetFMUState")(fmu.c, null_mut()), ERROR);
+        assert_eq!(
+            f::<CountFn>("fmi3GetNumberOfContinuousStates")(fmu.c, null_mut()),
+            ERROR
+        );
+    }
+    fmu.log
+        .assert_error(&["fmi3GetFloat64", "valueReferences is NULL"]);
+    fmu.log
+        .assert_error(&["fmi3DoStep", "lastSuccessfulTime is NULL"]);
+    fmu.log
+        .assert_error(&["fmi3GetFMUState", "FMUState is NULL"]);
+    // The step was not made.
+    assert_eq!(fmu.step(0.0, 0.1), (OK, 0.1));
+}
+
+#[test]
+fn unknown_value_references_and_absent_types_are_refused() {
+    let fmu = cs();
+    fmu.init();
+    let (s, out) = fmu.get(&[vr("x"), 4242]);
+    assert_eq!(s, ERROR);
+    assert_eq!(out, [-7.0, -7.0], "nothing written");
+    fmu.log
+        .assert_error(&["fmi3GetFloat64", "unknown value reference 4242"]);
+    // time is value reference 0, read-only.
+    assert_eq!(fmu.step(0.0, 0.25).0, OK);
+    assert_eq!(fmu.get(&[0]), (OK, vec![0.25]));
+    assert_eq!(fmu.set(&[0], &[1.0]), ERROR);
+    fmu.log
+        .assert_error(&["fmi3SetFloat64", "independent variable"]);
+    // nValues must match nValueReferences.
+    let r = [vr("x")];
+    let mut two = [0.0; 2];
+    // SAFETY: arrays as long as announced.
+    assert_eq!(
+        unsafe { f::<GetF64Fn>("fmi3GetFloat64")(fmu.c, r.as_ptr(), 1, two.as_mut_ptr(), 2) },
+        ERROR
+    );
+    fmu.log.assert_error(&["fmi3GetFloat64", "nValues = 2"]);
+    for (name, kind) in [
+        ("fmi3GetFloat32", "Float32"),
+        ("fmi3GetInt8", "Int8"),
+        ("fmi3GetUInt16", "UInt16"),
+        ("fmi3GetInt64", "Int64"),
+        ("fmi3GetBoolean", "Boolean"),
+        ("fmi3SetUInt64", "UInt64"),
+    ] {
+        let mut sink = [0u64; 1];
+        // SAFETY: one value reference; the values are never touched.
+        let mut get = |n: usize| unsafe {
+            f::<GetAnyFn>(name)(fmu.c, r.as_ptr(), n, sink.as_mut_ptr().cast(), n)
+        };
+        assert_eq!(get(0), OK, "{name} with no value references");
+        assert_eq!(get(1), ERROR, "{name}");
+        fmu.log.assert_error(&[name, kind]);
+    }
+    // SAFETY: one value reference; clock values never touched.
+    let clock = unsafe {
+        f::<unsafe extern "C" fn(Instance, *const Vr, usize, *mut u8) -> c_int>("fmi3GetClock")(
+            fmu.c,
+            r.as_ptr(),
+            1,
+            null_mut(),
+        )
+    };
+    assert_eq!(clock, ERROR);
+    fmu.log.assert_error(&["fmi3GetClock", "Clock"]);
+    for name in [
+        "fmi3EnterConfigurationMode",
+        "fmi3EvaluateDiscreteStates",
+        "fmi3EnterStepMode",
+    ] {
+        assert_eq!(fmu.call(name), ERROR, "{name}");
+        fmu.log.assert_error(&[name]);
+    }
+    // Model Exchange functions belong to the other interface.
+    assert_eq!(fmu.array("fmi3GetContinuousStates", 0).0, ERROR);
+    fmu.log
+        .assert_error(&["fmi3GetContinuousStates", "ModelExchange"]);
+}
+
+#[test]
+fn non_finite_values_are_refused_and_the_old_values_kept() {
+    let fmu = cs();
+    assert_eq!(fmu.set(&[vr("u1")], &[3.0]), OK);
+    fmu.init();
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert_eq!(fmu.set(&[vr("u1"), vr("u2")], &[5.0, bad]), ERROR);
+        assert_eq!(fmu.get(&[vr("u1"), vr("u2")]), (OK, vec![3.0, 0.0]));
+        assert_eq!(fmu.set(&[vr("X_u")], &[bad]), ERROR);
+    }
+    fmu.log
+        .assert_error(&["fmi3SetFloat64", "u2", "not a finite number"]);
+    // Fixed parameters are fixed after initialization.
+    assert_eq!(fmu.set(&[vr("m")], &[3.0]), ERROR);
+    fmu.log.assert_error(&["fmi3SetFloat64", "fixed"]);
+}
+
+#[test]
+fn fmu_states_restore_exactly_and_corrupt_bytes_are_refused() {
+    let fmu = cs();
+    fmu.set(&[vr("u1"), vr("u2")], &[12.0, 9.0]);
+    fmu.init();
+    let outs = outputs();
+    for k in 0..50 {
+        fmu.step(k as f64 * 0.02, 0.02);
+    }
+    let saved = fmu.save();
+    let at_save = fmu.get(&outs).1;
+    for k in 50..100 {
+        fmu.step(k as f64 * 0.02, 0.02);
+    }
+    let later = fmu.get(&outs).1;
+    assert_ne!(later, at_save);
+    // SAFETY: a state of this instance.
+    assert_eq!(
+        unsafe { f::<SetStateFn>("fmi3SetFMUState")(fmu.c, saved) },
+        OK
+    );
+    assert_eq!(fmu.get(&outs).1, at_save);
+
+    let bytes = fmu.serialize(saved);
+    let (s, restored) = fmu.deserialize(&bytes);
+    assert_eq!(s, OK);
+    for k in 50..100 {
+        fmu.step(k as f64 * 0.02, 0.02);
+    }
+    // SAFETY: a state of this instance.
+    assert_eq!(
+        unsafe { f::<SetStateFn>("fmi3SetFMUState")(fmu.c, restored) },
+        OK
+    );
+    for k in 50..100 {
+        fmu.step(k as f64 * 0.02, 0.02);
+    }
+    let again = fmu.get(&outs).1;
+    assert!(again
+        .iter()
+        .zip(&later)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+
+    // Every single-bit flip of the serialized state is refused.
+    let mut refused = 0;
+    for i in 0..bytes.len() {
+        for bit in 0..8 {
+            let mut bad = bytes.clone();
+            bad[i] ^= 1 << bit;
+            let (s, st) = fmu.deserialize(&bad);
+            assert_eq!(s, ERROR, "flip of bit {bit} in byte {i} accepted");
+            assert!(st.is_null());
+            refused += 1;
+        }
+    }
+    assert_eq!(refused, 8 * bytes.len());
+    fmu.log
+        .assert_error(&["fmi3DeserializeFMUState", "checksum"]);
+
+    // A Co-Simulation state does not restore into a Model Exchange instance.
+    let other = me();
+    let (s, foreign) = other.deserialize(&bytes);
+    assert_eq!(s, OK);
+    // SAFETY: a state of `other`.
+    assert_eq!(
+        unsafe { f::<SetStateFn>("fmi3SetFMUState")(other.c, foreign) },
+        ERROR
+    );
+    other
+        .log
+        .assert_error(&["fmi3SetFMUState", "fmi3InstantiateCoSimulation"]);
+    // Free one explicitly; the rest go with the instance.
+    let mut slot = saved;
+    // SAFETY: a state of this instance and a writable slot.
+    assert_eq!(
+        unsafe { f::<GetStateFn>("fmi3FreeFMUState")(fmu.c, &mut slot) },
+        OK
+    );
+    assert!(slot.is_null());
+}
+
+#[test]
+fn instantiation_refusals_are_logged() {
+    let wrong = CString::new("{not-the-token}").unwrap();
+    let (c, log) = cs_with(0, 0, &wrong, Box::default());
+    assert!(c.is_null());
+    log.assert_error(&["fmi3InstantiateCoSimulation", "instantiationToken"]);
+    let (c, log) = cs_with(1, 0, &token(), Box::default());
+    assert!(c.is_null());
+    log.assert_error(&["fmi3InstantiateCoSimulation", "eventModeUsed"]);
+    let (c, log) = cs_with(0, 1, &token(), Box::default());
+    assert!(c.is_null());
+    log.assert_error(&["fmi3InstantiateCoSimulation", "earlyReturnAllowed"]);
+    let log: Box<Log> = Box::default();
+    let env = &*log as *const Log as *mut c_void;
+    let t = token();
+    type SeFn = unsafe extern "C" fn(
+        *const c_char,
+        *const c_char,
+        *const c_char,
+        Bool,
+        Bool,
+        *mut c_void,
+        Option<LogFn>,
+        *const c_void,
+        *const c_void,
+        *const c_void,
+    ) -> Instance;
+    // SAFETY: valid strings and callback.
+    let c = unsafe {
+        f::<SeFn>("fmi3InstantiateScheduledExecution")(
+            c"se".as_ptr(),
+            t.as_ptr(),
+            null(),
+            0,
+            0,
+            env,
+            Some(record),
+            null(),
+            null(),
+            null(),
+        )
+    };
+    assert!(c.is_null());
+    log.assert_error(&["fmi3InstantiateScheduledExecution"]);
+}
