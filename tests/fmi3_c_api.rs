@@ -451,6 +451,7 @@ impl Fmu {
         let mut n = usize::MAX;
         // SAFETY: writable out-argument.
         assert_eq!(
+            // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
             unsafe { f::<CountFn>("fmi3GetNumberOfContinuousStates")(self.c, &mut n) },
             OK
         );
@@ -461,6 +462,7 @@ impl Fmu {
         let mut s: State = null_mut();
         // SAFETY: writable slot holding NULL.
         assert_eq!(
+            // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
             unsafe { f::<GetStateFn>("fmi3GetFMUState")(self.c, &mut s) },
             OK
         );
@@ -629,6 +631,7 @@ fn model_exchange_calling_sequence() {
     assert_eq!(s, OK);
     // SAFETY: `x0` holds n values.
     assert_eq!(
+        // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
         unsafe { f::<SetArrayFn>("fmi3SetContinuousStates")(fmu.c, x0.as_ptr(), n) },
         ERROR
     );
@@ -685,6 +688,7 @@ fn model_exchange_calling_sequence() {
         let v = vec![0.0; bad];
         // SAFETY: `v` holds `bad` values.
         assert_eq!(
+            // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
             unsafe { f::<SetArrayFn>("fmi3SetContinuousStates")(fmu.c, v.as_ptr(), bad) },
             ERROR
         );
@@ -698,6 +702,7 @@ fn model_exchange_calling_sequence() {
     nan[2] = f64::NAN;
     // SAFETY: `nan` holds n values.
     assert_eq!(
+        // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
         unsafe { f::<SetArrayFn>("fmi3SetContinuousStates")(fmu.c, nan.as_ptr(), n) },
         ERROR
     );
@@ -839,6 +844,7 @@ fn null_pointers_are_refused() {
     ] {
         // SAFETY: NULL is the one invalid instance the FMU must check.
         assert_eq!(
+            // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
             unsafe { f::<InstanceFn>(name)(null_mut()) },
             ERROR,
             "{name}"
@@ -904,6 +910,7 @@ fn unknown_value_references_and_absent_types_are_refused() {
     let mut two = [0.0; 2];
     // SAFETY: arrays as long as announced.
     assert_eq!(
+        // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
         unsafe { f::<GetF64Fn>("fmi3GetFloat64")(fmu.c, r.as_ptr(), 1, two.as_mut_ptr(), 2) },
         ERROR
     );
@@ -985,6 +992,7 @@ fn fmu_states_restore_exactly_and_corrupt_bytes_are_refused() {
     assert_ne!(later, at_save);
     // SAFETY: a state of this instance.
     assert_eq!(
+        // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
         unsafe { f::<SetStateFn>("fmi3SetFMUState")(fmu.c, saved) },
         OK
     );
@@ -998,6 +1006,7 @@ fn fmu_states_restore_exactly_and_corrupt_bytes_are_refused() {
     }
     // SAFETY: a state of this instance.
     assert_eq!(
+        // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
         unsafe { f::<SetStateFn>("fmi3SetFMUState")(fmu.c, restored) },
         OK
     );
@@ -1032,6 +1041,7 @@ fn fmu_states_restore_exactly_and_corrupt_bytes_are_refused() {
     assert_eq!(s, OK);
     // SAFETY: a state of `other`.
     assert_eq!(
+        // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
         unsafe { f::<SetStateFn>("fmi3SetFMUState")(other.c, foreign) },
         ERROR
     );
@@ -1042,6 +1052,7 @@ fn fmu_states_restore_exactly_and_corrupt_bytes_are_refused() {
     let mut slot = saved;
     // SAFETY: a state of this instance and a writable slot.
     assert_eq!(
+        // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
         unsafe { f::<GetStateFn>("fmi3FreeFMUState")(fmu.c, &mut slot) },
         OK
     );
