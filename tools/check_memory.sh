@@ -14,7 +14,8 @@
 #     definitely lost, or the check itself is broken.
 # Fails on any definitely lost byte, any valgrind error, or any unexpected
 # FMI status. Writes target/reliability/memory.json for tools/reliability.py.
-# Then the controller FMU's C-API tests run under valgrind the same way (below).
+# Then the controller FMU's C-API tests and the plant's FMI 3.0 C-API tests run
+# under valgrind the same way (below).
 set -euo pipefail
 
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -153,3 +154,35 @@ if [ "$ctl_status" -ne 0 ]; then
     exit 1
 fi
 echo "check_memory: controller OK in $(( ctl_ms / 1000 )) s under valgrind"
+
+# The plant's FMI 3.0 API (tests/fmi3_c_api.rs: Co-Simulation and Model
+# Exchange life cycles through the dlopen'ed libamc_rov_iv.so, FMU states
+# got, restored, serialized, deserialized and freed, every bit flip of a
+# serialized state refused, NULL pointers, refused instantiations) under the
+# same valgrind options.
+fmi3_bin="$(cargo test --release --test fmi3_c_api --no-run --message-format=json 2>/dev/null |
+    python3 -c 'import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if (m.get("reason") == "compiler-artifact" and m["target"]["name"] == "fmi3_c_api"
+            and m.get("executable")):
+        print(m["executable"])')"
+if [ ! -x "$fmi3_bin" ]; then
+    echo "check_memory: could not build tests/fmi3_c_api.rs" >&2
+    exit 1
+fi
+fmi3_log="$out_dir/memory_fmi3_valgrind.log"
+echo "check_memory: valgrind, the plant's FMI 3.0 C-API tests"
+t0=$(now_ms)
+fmi3_status=0
+"${vg[@]}" --log-file="$fmi3_log" "$fmi3_bin" --test-threads=1 -q \
+    >"$out_dir/memory_fmi3.out" 2>&1 || fmi3_status=$?
+fmi3_ms=$(( $(now_ms) - t0 ))
+sed -n 's/^==[0-9]*== *//; /definitely lost:\|indirectly lost:\|possibly lost:\|ERROR SUMMARY\|All heap blocks were freed/p' \
+    "$fmi3_log" | sed 's/^/  /'
+if [ "$fmi3_status" -ne 0 ]; then
+    cat "$out_dir/memory_fmi3.out"
+    echo "check_memory: FMI 3.0 FAILED (status $fmi3_status; see $fmi3_log)"
+    exit 1
+fi
+echo "check_memory: FMI 3.0 OK in $(( fmi3_ms / 1000 )) s under valgrind"
