@@ -17,6 +17,8 @@ ROV     := target/release/rov
 PID_FMU    := dist/amc_rov_pid.fmu
 PID_SO     := target/release/libamc_rov_pid.so
 PID_HEADER := dist/amc_rov_pid.h
+PID_FMU3    := dist/amc_rov_pid_fmi3.fmu
+PID_HEADER3 := dist/amc_rov_pid_fmi3.h
 SSP        := dist/rov_closed_loop.ssp
 XTASK      := cargo run --release --quiet -p xtask --
 # Monte-Carlo sweep of surge + turn on a Dask LocalCluster: out/sweep/*.parquet, *.png
@@ -49,6 +51,12 @@ $(PID_SO): FORCE
 $(PID_FMU): $(PID_SO) FORCE
 	$(XTASK) package --lib $(PID_SO) --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --out $(PID_FMU)
 
+$(PID_FMU3): $(PID_SO) FORCE
+	$(XTASK) package --lib $(PID_SO) --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --fmi-version 3 --out $(PID_FMU3)
+
+$(PID_HEADER3): FORCE
+	$(XTASK) header --crate-dir controller --package amc_rov_pid --fmi-version 3 --out $(PID_HEADER3)
+
 $(PID_HEADER): FORCE
 	$(XTASK) header --crate-dir controller --package amc_rov_pid --out $(PID_HEADER)
 
@@ -61,7 +69,7 @@ $(ROV): FORCE
 $(HEADER): FORCE
 	$(XTASK) header --out $(HEADER)
 
-fmu: $(FMU) $(HEADER) $(FMU3) $(HEADER3) $(PID_FMU) $(PID_HEADER) $(SSP)
+fmu: $(FMU) $(HEADER) $(FMU3) $(HEADER3) $(PID_FMU) $(PID_HEADER) $(PID_FMU3) $(PID_HEADER3) $(SSP)
 
 demo: fmu $(VENV)/.installed
 	$(PY) examples/manoeuvres.py --fmu $(FMU) --out out

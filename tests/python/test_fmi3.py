@@ -7,7 +7,8 @@ against the official FMI 3.0 headers that fmpy ships.
 * names, value references, units and start values are those of the FMI 2.0 one;
 * Co-Simulation through FMI 3.0 gives the FMI 2.0 Co-Simulation results bit for bit;
 * Model Exchange with CVode (rtol 1e-8) reproduces Co-Simulation within 1e-6;
-* the header compiles with -Werror against fmi3Functions.h, every export is
+* the controller's FMI 3.0 FMU (Co-Simulation only) validates and matches its FMI 2.0 one;
+* the headers compile with -Werror against fmi3Functions.h, every export is
   assigned to its fmi3XxxTYPE pointer, and the library exports all 75 names.
 """
 
@@ -133,3 +134,51 @@ def test_the_library_in_the_fmu_exports_every_function(fmu3, tmp_path):
     loaded = ctypes.CDLL(str(library))
     missing = [n for n in functions_of_the_official_header() if not hasattr(loaded, n)]
     assert missing == []
+
+
+# --------------------------------------------------------------------------
+# The controller's FMI 3.0 FMU (Co-Simulation only), from the same shared layer
+# --------------------------------------------------------------------------
+
+PID3 = REPO / "dist" / "amc_rov_pid_fmi3.fmu"
+PID2 = REPO / "dist" / "amc_rov_pid.fmu"
+PID_HEADER3 = REPO / "dist" / "amc_rov_pid_fmi3.h"
+
+
+@pytest.fixture(scope="module")
+def pid3() -> Path:
+    if not PID3.is_file():
+        pytest.fail(f"{PID3} does not exist: run `make fmu` first", pytrace=False)
+    return PID3
+
+
+def test_controller_validates_and_is_co_simulation_only(pid3):
+    assert validate_fmu(str(pid3)) == []
+    md = read_model_description(str(pid3))
+    assert md.fmiVersion == "3.0" and md.modelExchange is None and md.coSimulation is not None
+
+
+def test_controller_co_simulation_is_bit_identical_to_fmi2(pid3):
+    md = read_model_description(str(PID2))
+    outputs = [v.name for v in md.modelVariables if v.causality == "output"]
+    kwargs = dict(stop_time=10.0, output_interval=0.1, output=outputs,
+                  start_values={"z": 0.5, "psi": 0.3, "u": 0.1})
+    r3 = simulate_fmu(str(pid3), **kwargs)
+    r2 = simulate_fmu(str(PID2), **kwargs)
+    for name in outputs:
+        assert np.array_equal(r3[name], r2[name]), name
+    assert r3["u1"][-1] != 0.0  # the controller acts on the error
+
+
+def test_controller_header_compiles_against_the_official_fmi3_headers(compiler, tmp_path):
+    if not PID_HEADER3.is_file():
+        pytest.fail(f"{PID_HEADER3} does not exist: run `make fmu` first", pytrace=False)
+    lines = ['#include "fmi3Functions.h"', f'#include "{PID_HEADER3.name}"', ""]
+    lines += [f"{n}TYPE* p_{n[4:]} = &{n};" for n in functions_of_the_official_header()]
+    source = tmp_path / "check_pid3.c"
+    source.write_text("\n".join(lines) + "\n")
+    command = [compiler, "-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic",
+               "-I", str(HEADERS), "-I", str(PID_HEADER3.parent),
+               "-c", str(source), "-o", str(tmp_path / "check_pid3.o")]
+    proc = subprocess.run(command, capture_output=True, text=True)
+    assert proc.returncode == 0, f"{' '.join(command)}\n{proc.stderr}"
