@@ -332,6 +332,17 @@ fn allowed_in(name: &str) -> &'static [St] {
         | "fmi2GetIntegerStatus"
         | "fmi2GetBooleanStatus"
         | "fmi2GetStringStatus" => &[StepComplete, Terminated],
+        // Model Exchange functions: never allowed in a Co-Simulation instance.
+        "fmi2EnterEventMode"
+        | "fmi2NewDiscreteStates"
+        | "fmi2EnterContinuousTimeMode"
+        | "fmi2CompletedIntegratorStep"
+        | "fmi2SetTime"
+        | "fmi2SetContinuousStates"
+        | "fmi2GetEventIndicators"
+        | "fmi2GetContinuousStates"
+        | "fmi2GetDerivatives"
+        | "fmi2GetNominalsOfContinuousStates" => &[],
         other => panic!("no state table entry for {other}"),
     }
 }
@@ -351,6 +362,7 @@ fn benign(name: &str, c: Component, t: f64) -> c_int {
     let mut dummy = 0u64;
     let dummy_state = (&mut dummy as *mut u64).cast::<c_void>();
     let mut buf = [0u8; 64];
+    let mut order_out: c_int = 0;
     // SAFETY: `c` is NULL or a live instance; every other pointer is NULL
     // only with a zero count (allowed) or points to a live local holding at
     // least the announced number of elements; `dummy_state` is a state the
@@ -402,6 +414,20 @@ fn benign(name: &str, c: Component, t: f64) -> c_int {
             "fmi2GetIntegerStatus" => (a.get_integer_status)(c, DO_STEP_STATUS, &mut int),
             "fmi2GetBooleanStatus" => (a.get_boolean_status)(c, TERMINATED, &mut int),
             "fmi2GetStringStatus" => (a.get_string_status)(c, PENDING_STATUS, &mut string),
+            "fmi2EnterEventMode" => (a.enter_event_mode)(c),
+            "fmi2NewDiscreteStates" => (a.new_discrete_states)(c, &mut EventInfo::default()),
+            "fmi2EnterContinuousTimeMode" => (a.enter_continuous_time_mode)(c),
+            "fmi2CompletedIntegratorStep" => {
+                (a.completed_integrator_step)(c, TRUE, &mut int, &mut order_out)
+            }
+            "fmi2SetTime" => (a.set_time)(c, t),
+            "fmi2SetContinuousStates" => (a.set_continuous_states)(c, null(), 0),
+            "fmi2GetEventIndicators" => (a.get_event_indicators)(c, null_mut(), 0),
+            "fmi2GetContinuousStates" => (a.get_continuous_states)(c, null_mut(), 0),
+            "fmi2GetDerivatives" => (a.get_derivatives)(c, null_mut(), 0),
+            "fmi2GetNominalsOfContinuousStates" => {
+                (a.get_nominals_of_continuous_states)(c, null_mut(), 0)
+            }
             other => panic!("no benign call for {other}"),
         }
     }
@@ -2260,12 +2286,6 @@ fn instantiate(suite: &mut Suite) {
             Some(c"inst"),
             CO_SIMULATION,
             Some(upper.as_c_str()),
-        ),
-        (
-            "fmuType = 0 (Model Exchange)",
-            Some(c"inst"),
-            MODEL_EXCHANGE,
-            Some(good.as_c_str()),
         ),
         ("fmuType = 7", Some(c"inst"), 7, Some(good.as_c_str())),
         ("fmuType = -1", Some(c"inst"), -1, Some(good.as_c_str())),
