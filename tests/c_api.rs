@@ -389,7 +389,7 @@ type InstantiateCase<'a> = (
 #[test]
 fn instantiate_refuses_bad_arguments() {
     let good = guid();
-    let cases: [InstantiateCase; 5] = [
+    let cases: [InstantiateCase; 4] = [
         (
             "wrong GUID",
             Some(c"inst"),
@@ -407,13 +407,6 @@ fn instantiate_refuses_bad_arguments() {
             CO_SIMULATION,
             None,
             &["fmi2Instantiate", "GUID", "NULL"],
-        ),
-        (
-            "Model Exchange",
-            Some(c"inst"),
-            MODEL_EXCHANGE,
-            Some(good.as_c_str()),
-            &["fmi2Instantiate", "fmuType = 0", "Co-Simulation"],
         ),
         (
             "NULL name",

@@ -10,18 +10,26 @@
 //! - [`export_fmi2!`]: expands, in the model's `cdylib`, to every
 //!   `#[no_mangle] extern "C" fn fmi2…` of the common, Co-Simulation and Model Exchange API,
 //!   each a one-line forward to the generic functions of [`fmi2::ffi`];
-//! - [`fmi2::ffi`]: the generic C-facing functions (the only `unsafe` code: NULL
-//!   checks, pointer-to-slice conversion, `catch_unwind` so no panic crosses
-//!   into the importer);
-//! - `Instance` (private): the FMI semantics of every call — the
-//!   calling-sequence state machine (FMI 2.0.4 §4.2.4), value-reference and
-//!   causality/variability checks, atomic refusal of bad values, FMU states
-//!   and their serialization, logging.
+//! - [`export_fmi3!`]: the same for the 75 `fmi3…` functions of FMI 3.0
+//!   (Model Exchange, Co-Simulation, and logged refusals of what does not
+//!   apply: clocks, binaries, the other integer and float types, structural
+//!   parameters, Scheduled Execution), forwarding to [`fmi3::ffi`]; one
+//!   library can export both versions;
+//! - [`fmi2::ffi`], [`fmi3::ffi`]: the generic C-facing functions (with the
+//!   logger, the only `unsafe` code: NULL checks, pointer-to-slice
+//!   conversion, `catch_unwind` so no panic crosses into the importer);
+//! - `Instance` (private, one per version): the FMI semantics of every call
+//!   — the version's calling-sequence state machine (FMI 2.0.4 §3.2.3 and
+//!   §4.2.4, FMI 3.0 §3.2 and §4.2) and the rules on what may be set when;
+//! - `Core` (private, shared by both versions): value-reference checks,
+//!   atomic refusal of bad values, typed getters, the store of FMU states
+//!   and their serialization envelope, and a logger that calls either
+//!   version's callback.
 //!
-//! Policy at the boundary: a refused call returns `fmi2Error`, logs a line
-//! naming the function and the problem, and leaves the instance exactly as
-//! it was; a failed computation puts the instance in the `Error` state, from
-//! which `fmi2SetFMUstate` or `fmi2Reset` recover.
+//! Policy at the boundary: a refused call returns `fmi2Error`/`fmi3Error`,
+//! logs a line naming the function and the problem, and leaves the instance
+//! exactly as it was; a failed computation puts the instance in the `Error`
+//! state, from which `fmi2SetFMUstate`/`fmi3SetFMUState` or a reset recover.
 
 mod core;
 pub mod fmi2;

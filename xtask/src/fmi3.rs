@@ -554,3 +554,61 @@ pub fn convert(fmi2_xml: &str) -> Result<String> {
     close(&mut out, 0, "fmiModelDescription");
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FMI2: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="m" guid="{g}" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="m" providesDirectionalDerivative="true" canGetAndSetFMUstate="true"/>
+  <CoSimulation modelIdentifier="m" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" providesDirectionalDerivative="true"/>
+  <UnitDefinitions><Unit name="s"><BaseUnit s="1"/></Unit><Unit name="m"><BaseUnit m="1"/></Unit></UnitDefinitions>
+  <TypeDefinitions><SimpleType name="Len"><Real unit="m"/></SimpleType></TypeDefinitions>
+  <ModelVariables>
+    <ScalarVariable name="x" valueReference="10" causality="output" variability="continuous" initial="exact"><Real unit="m" start="1.5"/></ScalarVariable>
+    <ScalarVariable name="u" valueReference="20" causality="input" variability="continuous"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="30" causality="local" variability="continuous" initial="calculated"><Real derivative="1"/></ScalarVariable>
+    <ScalarVariable name="n" valueReference="40" causality="parameter" variability="fixed" initial="exact"><Integer start="2"/></ScalarVariable>
+    <ScalarVariable name="f" valueReference="50" causality="parameter" variability="fixed" initial="exact"><String start="a&amp;b"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs><Unknown index="1" dependencies=""/></Outputs>
+    <Derivatives><Unknown index="3" dependencies="1 2" dependenciesKind="dependent dependent"/></Derivatives>
+    <InitialUnknowns><Unknown index="3" dependencies="1"/></InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn indices_become_value_references_and_types_their_fmi3_names() {
+        let xml = convert(FMI2).unwrap();
+        assert!(xml.contains(r#"fmiVersion="3.0" modelName="m" instantiationToken="{g}""#));
+        assert!(!xml.contains("numberOfEventIndicators"));
+        assert!(xml.contains(r#"<ModelExchange modelIdentifier="m" canGetAndSetFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="true"/>"#), "{xml}");
+        assert!(!xml.contains("canInterpolateInputs"));
+        assert!(xml.contains(r#"<Float64 name="time" valueReference="0" description="Simulation time (the independent variable)" causality="independent" variability="continuous" unit="s"/>"#));
+        assert!(xml.contains(r#"<Float64 name="x" valueReference="10" causality="output" variability="continuous" initial="exact" unit="m" start="1.5"/>"#));
+        assert!(xml.contains(r#"name="der(x)" valueReference="30" causality="local" variability="continuous" initial="calculated" derivative="10"/>"#));
+        assert!(xml.contains(r#"<Int32 name="n" valueReference="40""#));
+        assert!(xml.contains("<Start value=\"a&amp;b\"/>"));
+        assert!(xml.contains(r#"<Float64Type name="Len" unit="m"/>"#));
+        assert!(xml.contains(r#"<Output valueReference="10" dependencies=""/>"#));
+        assert!(xml.contains(r#"<ContinuousStateDerivative valueReference="30" dependencies="10 20" dependenciesKind="dependent dependent"/>"#));
+        assert!(xml.contains(r#"<InitialUnknown valueReference="30" dependencies="10"/>"#));
+    }
+
+    #[test]
+    fn no_model_exchange_without_it_and_bad_indices_are_refused() {
+        let cs_only = FMI2.replace(
+            r#"<ModelExchange modelIdentifier="m" providesDirectionalDerivative="true" canGetAndSetFMUstate="true"/>"#,
+            "",
+        );
+        assert!(!convert(&cs_only).unwrap().contains("<ModelExchange"));
+        let bad = FMI2.replace(r#"derivative="1""#, r#"derivative="9""#);
+        let err = convert(&bad).unwrap_err().to_string();
+        assert!(err.contains("der(x)") && err.contains("\"9\""), "{err}");
+        let taken = FMI2.replace(r#"valueReference="20""#, r#"valueReference="0""#);
+        assert!(convert(&taken).is_err());
+        assert!(convert(&FMI2.replace(r#"fmiVersion="2.0""#, r#"fmiVersion="3.0""#)).is_err());
+    }
+}
