@@ -389,7 +389,7 @@ type InstantiateCase<'a> = (
 #[test]
 fn instantiate_refuses_bad_arguments() {
     let good = guid();
-    let cases: [InstantiateCase; 4] = [
+    let cases: [InstantiateCase; 5] = [
         (
             "wrong GUID",
             Some(c"inst"),
@@ -407,6 +407,15 @@ fn instantiate_refuses_bad_arguments() {
             CO_SIMULATION,
             None,
             &["fmi2Instantiate", "GUID", "NULL"],
+        ),
+        // fmuType = 0 (Model Exchange) is provided since the FMU offers it
+        // (tests/model_exchange.rs); an fmuType that is neither is refused.
+        (
+            "fmuType = 7",
+            Some(c"inst"),
+            7,
+            Some(good.as_c_str()),
+            &["fmi2Instantiate", "fmuType = 7", "fmi2CoSimulation"],
         ),
         (
             "NULL name",

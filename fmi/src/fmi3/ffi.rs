@@ -137,6 +137,16 @@ unsafe fn out<'a, T, M: Model>(
     }
 }
 
+/// Whether the arrays `a[..n]` and `b[..m]` share any byte (address
+/// arithmetic only; nothing is dereferenced).
+fn overlap<T>(a: *const T, n: usize, b: *const T, m: usize) -> bool {
+    let size = std::mem::size_of::<T>();
+    let (a0, b0) = (a as usize, b as usize);
+    let a1 = a0.saturating_add(n.saturating_mul(size));
+    let b1 = b0.saturating_add(m.saturating_mul(size));
+    n > 0 && m > 0 && !a.is_null() && !b.is_null() && a0 < b1 && b0 < a1
+}
+
 /// A Rust string from a C string; NULL is `None`.
 ///
 /// # Safety
@@ -1128,6 +1138,11 @@ unsafe fn partial_derivatives<M: Model>(
         )
     };
     let body = |inst: &mut Instance<M>| {
+        // The seed is read while the sensitivity is written: a shared and a
+        // mutable slice of the same memory would be undefined behaviour.
+        if overlap(seed, nSeed, sensitivity.cast_const(), nSensitivity) {
+            return inst.refuse(call, "seed and sensitivity overlap; pass separate arrays");
+        }
         // SAFETY: the importer promises the announced number of elements.
         let arrays = unsafe {
             array(inst, call, "unknowns", unknowns, nUnknowns).and_then(|u| {
