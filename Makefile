@@ -9,11 +9,16 @@ PY      := $(VENV)/bin/python
 FMU     := dist/amc_rov_iv.fmu
 SO      := target/release/libamc_rov_iv.so
 HEADER  := dist/amc_rov_iv.h
+# FMI 3.0 from the same library; its model description is generated from the FMI 2.0 one
+FMU3    := dist/amc_rov_iv_fmi3.fmu
+HEADER3 := dist/amc_rov_iv_fmi3.h
 ROV     := target/release/rov
 # The controller FMU and the closed-loop system (issue 6)
 PID_FMU    := dist/amc_rov_pid.fmu
 PID_SO     := target/release/libamc_rov_pid.so
 PID_HEADER := dist/amc_rov_pid.h
+PID_FMU3    := dist/amc_rov_pid_fmi3.fmu
+PID_HEADER3 := dist/amc_rov_pid_fmi3.h
 SSP        := dist/rov_closed_loop.ssp
 XTASK      := cargo run --release --quiet -p xtask --
 # Monte-Carlo sweep of surge + turn on a Dask LocalCluster: out/sweep/*.parquet, *.png
@@ -33,16 +38,29 @@ $(VENV)/.installed: requirements.txt
 $(SO): FORCE
 	cargo build --release -p amc_rov_iv --lib
 
-# Both FMUs carry linux64, win64 and aarch64-linux binaries (the section
+# Every FMU carries linux64, win64 and aarch64-linux binaries (FMI 3.0:
+# x86_64-linux, x86_64-windows, aarch64-linux; the section
 # "Cross platforms" below; tools/cross/ship.sh builds and strips them).
 $(FMU): $(SO) FORCE
 	libs="$$(bash tools/cross/ship.sh amc_rov_iv)" && $(XTASK) package $$libs --out $(FMU)
+
+$(FMU3): $(SO) FORCE
+	libs="$$(bash tools/cross/ship.sh amc_rov_iv)" && $(XTASK) package $$libs --fmi-version 3 --out $(FMU3)
+
+$(HEADER3): FORCE
+	$(XTASK) header --fmi-version 3 --out $(HEADER3)
 
 $(PID_SO): FORCE
 	cargo build --release -p amc_rov_pid --lib
 
 $(PID_FMU): $(PID_SO) FORCE
 	libs="$$(bash tools/cross/ship.sh amc_rov_pid)" && $(XTASK) package $$libs --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --out $(PID_FMU)
+
+$(PID_FMU3): $(PID_SO) FORCE
+	libs="$$(bash tools/cross/ship.sh amc_rov_pid)" && $(XTASK) package $$libs --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --fmi-version 3 --out $(PID_FMU3)
+
+$(PID_HEADER3): FORCE
+	$(XTASK) header --crate-dir controller --package amc_rov_pid --fmi-version 3 --out $(PID_HEADER3)
 
 $(PID_HEADER): FORCE
 	$(XTASK) header --crate-dir controller --package amc_rov_pid --out $(PID_HEADER)
@@ -56,7 +74,7 @@ $(ROV): FORCE
 $(HEADER): FORCE
 	$(XTASK) header --out $(HEADER)
 
-fmu: $(FMU) $(HEADER) $(PID_FMU) $(PID_HEADER) $(SSP)
+fmu: $(FMU) $(HEADER) $(FMU3) $(HEADER3) $(PID_FMU) $(PID_HEADER) $(PID_FMU3) $(PID_HEADER3) $(SSP)
 
 demo: fmu $(VENV)/.installed
 	$(PY) examples/manoeuvres.py --fmu $(FMU) --out out

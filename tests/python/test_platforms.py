@@ -68,6 +68,24 @@ def check_binaries(zf: zipfile.ZipFile, model: str, label: str) -> None:
 
 
 @pytest.mark.parametrize("model", sorted(FMUS))
+def test_each_fmi3_fmu_carries_three_platform_tuples(model: str) -> None:
+    path = DIST / f"{model}_fmi3.fmu"
+    with zipfile.ZipFile(path) as zf:
+        names = set(zf.namelist())
+        linux = f"binaries/x86_64-linux/{model}.so"
+        assert linux in names, sorted(names)
+        assert elf_machine(zf.read(linux)) == EM_X86_64
+        win = f"binaries/x86_64-windows/{model}.dll"
+        require(names, win, path.name)
+        assert pe_machine(zf.read(win)) == IMAGE_FILE_MACHINE_AMD64
+        arm = f"binaries/aarch64-linux/{model}.so"
+        require(names, arm, path.name)
+        assert elf_machine(zf.read(arm)) == EM_AARCH64
+        binaries = sorted(n for n in names if n.startswith("binaries/") and not n.endswith("/"))
+        assert binaries == sorted([linux, win, arm]), binaries
+
+
+@pytest.mark.parametrize("model", sorted(FMUS))
 def test_each_fmu_carries_three_platforms(model: str) -> None:
     with zipfile.ZipFile(FMUS[model]) as zf:
         check_binaries(zf, model, FMUS[model].name)

@@ -17,6 +17,7 @@
 
 mod docs;
 mod error;
+mod fmi3;
 mod header;
 mod model;
 mod package;
@@ -24,6 +25,7 @@ mod package;
 use clap::{Parser, Subcommand};
 use error::{Context as _, Result, TaskError};
 use model::ModelDescription;
+pub use package::FmiVersion;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -62,6 +64,10 @@ enum Task {
         /// for aarch64 importers only; no x86_64-linux library then).
         #[arg(long)]
         aarch64_in_linux64: bool,
+        /// The FMI version of the FMU; for 3 the FMI 3.0 model description is
+        /// generated from the FMI 2.0 one [default out: ROOT/dist/MODEL_ID_fmi3.fmu].
+        #[arg(long, value_name = "VERSION", default_value = "2")]
+        fmi_version: FmiVersion,
     },
     /// Write only the HTML documentation page generated from the model description.
     Docs {
@@ -78,9 +84,12 @@ enum Task {
         /// [default: the name in CRATE_DIR/Cargo.toml].
         #[arg(long, value_name = "NAME")]
         package: Option<String>,
-        /// Where to write the header [default: ROOT/dist/PACKAGE.h].
+        /// Where to write the header [default: ROOT/dist/PACKAGE.h, or PACKAGE_fmi3.h].
         #[arg(long, value_name = "PATH")]
         out: Option<PathBuf>,
+        /// Which FMI version's functions the header declares.
+        #[arg(long, value_name = "VERSION", default_value = "2")]
+        fmi_version: FmiVersion,
     },
     /// Write an SSP 1.0 package: the system structure as SystemStructure.ssd
     /// and each FMU as resources/NAME.fmu.
@@ -121,10 +130,19 @@ fn run(task: Task) -> Result<()> {
             model_description,
             resources,
             aarch64_in_linux64,
+            fmi_version,
         } => {
             let md_path = model_description.unwrap_or(md_path);
             let resources = resources.unwrap_or_else(|| root.join("resources"));
-            package_fmu(&root, &md_path, &resources, &libs, aarch64_in_linux64, out)
+            package_fmu(
+                &root,
+                &md_path,
+                &resources,
+                &libs,
+                aarch64_in_linux64,
+                out,
+                fmi_version,
+            )
         }
         Task::Ssp { ssd, fmus, out } => package_ssp(&ssd, &fmus, &out),
         Task::Docs { out } => {
@@ -137,12 +155,17 @@ fn run(task: Task) -> Result<()> {
             crate_dir,
             package,
             out,
+            fmi_version,
         } => {
             let crate_dir = crate_dir.unwrap_or_else(|| root.clone());
             let package = header::package_name(&crate_dir, package.as_deref())?;
-            let out = out.unwrap_or_else(|| root.join(format!("dist/{package}.h")));
+            let suffix = match fmi_version {
+                FmiVersion::Fmi2 => "",
+                FmiVersion::Fmi3 => "_fmi3",
+            };
+            let out = out.unwrap_or_else(|| root.join(format!("dist/{package}{suffix}.h")));
             let expand_dir = default_target_dir(&root).join("expand");
-            let text = header::generate(&crate_dir, &package, &expand_dir)?;
+            let text = header::generate(&crate_dir, &package, &expand_dir, fmi_version)?;
             write_file(&out, text.as_bytes())?;
             println!(
                 "wrote {} ({} bytes, {} functions) from {}",
@@ -201,6 +224,7 @@ fn package_fmu(
     libs: &[package::LibArg],
     aarch64_in_linux64: bool,
     out: Option<PathBuf>,
+    version: FmiVersion,
 ) -> Result<()> {
     let md_bytes = std::fs::read(md_path)
         .context(|| format!("cannot read the model description {}", md_path.display()))?;
@@ -214,7 +238,15 @@ fn package_fmu(
     let md = ModelDescription::parse(md_text)?;
     let id = md.model_identifier().unwrap_or_default().to_string();
 
-    let version = package::FmiVersion::parse(&md.fmi_version)?;
+    // The source is always the FMI 2.0 description; the FMI 3.0 one is
+    // generated from it (`fmi3::convert`).
+    if FmiVersion::parse(&md.fmi_version)? != FmiVersion::Fmi2 {
+        return Err(TaskError::msg(format!(
+            "{} has fmiVersion=\"{}\": give the FMI 2.0 model description (the FMI 3.0 one is generated from it with --fmi-version 3)",
+            md_path.display(),
+            md.fmi_version
+        )));
+    }
 
     let default_lib;
     let libs = if libs.is_empty() {
@@ -237,6 +269,10 @@ fn package_fmu(
     }
 
     let html = docs::render_html(&md)?;
+    let (md_bytes, suffix) = match version {
+        FmiVersion::Fmi2 => (md_bytes, ""),
+        FmiVersion::Fmi3 => (fmi3::convert(md_text)?.into_bytes(), "_fmi3"),
+    };
     let mut entries = vec![
         package::Entry {
             path: MODEL_DESCRIPTION.to_owned(),
@@ -252,7 +288,7 @@ fn package_fmu(
     entries.extend(binaries);
     entries.extend(resource_entries(resources)?);
     let zip = package::build_zip(&entries)?;
-    let out = out.unwrap_or_else(|| root.join(format!("dist/{id}.fmu")));
+    let out = out.unwrap_or_else(|| root.join(format!("dist/{id}{suffix}.fmu")));
     write_file(&out, &zip)?;
 
     println!("wrote {} ({} bytes)", out.display(), zip.len());
@@ -365,7 +401,7 @@ fn package_ssp(ssd: &Path, fmus: &[PathBuf], out: &Path) -> Result<()> {
 /// another model description) are warned about.
 fn read_library(
     lib: &package::LibArg,
-    version: package::FmiVersion,
+    version: FmiVersion,
     guid: &str,
     md_path: &Path,
 ) -> Result<Vec<u8>> {
@@ -384,11 +420,7 @@ fn read_library(
         }
     })?;
     lib.platform.check_library(path, &bytes)?;
-    // The names checked are FMI 2.0's; an FMI 3.0 library exports fmi3* names.
-    let missing = match version {
-        package::FmiVersion::Fmi2 => missing_fmi_symbols(&bytes),
-        package::FmiVersion::Fmi3 => Vec::new(),
-    };
+    let missing = missing_fmi_symbols(&bytes, version);
     if !missing.is_empty() {
         eprintln!(
             "warning: {} does not seem to export {} (the FMU will not load in an importer)",
@@ -407,10 +439,15 @@ fn read_library(
     Ok(bytes)
 }
 
-/// The FMI 2.0 Co-Simulation functions whose names do not appear in the
-/// library's bytes (a cheap look at its dynamic string table).
-fn missing_fmi_symbols(bytes: &[u8]) -> Vec<&'static str> {
-    header::FMI2_COSIMULATION_FUNCTIONS
+/// The functions of the FMI version (FMI 2.0: Co-Simulation; FMI 3.0: all)
+/// whose names do not appear in the library's bytes (a cheap look at its
+/// dynamic string table).
+fn missing_fmi_symbols(bytes: &[u8], version: FmiVersion) -> Vec<&'static str> {
+    let functions = match version {
+        FmiVersion::Fmi2 => header::FMI2_COSIMULATION_FUNCTIONS,
+        FmiVersion::Fmi3 => fmi3::FMI3_FUNCTIONS,
+    };
+    functions
         .iter()
         .copied()
         .filter(|name| {
@@ -499,8 +536,11 @@ mod tests {
             bytes.extend_from_slice(name.as_bytes());
             bytes.push(0);
         }
-        assert!(missing_fmi_symbols(&bytes).is_empty());
-        assert!(missing_fmi_symbols(b"\0fmi2DoStepX\0").contains(&"fmi2DoStep"));
+        assert!(missing_fmi_symbols(&bytes, FmiVersion::Fmi2).is_empty());
+        assert!(
+            missing_fmi_symbols(b"\0fmi2DoStepX\0", FmiVersion::Fmi2).contains(&"fmi2DoStep")
+        );
+        assert!(missing_fmi_symbols(&bytes, FmiVersion::Fmi3).contains(&"fmi3DoStep"));
     }
 
     #[test]

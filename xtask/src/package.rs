@@ -13,11 +13,13 @@ use zip::{CompressionMethod, DateTime, ZipWriter};
 
 /// The major FMI version of a model description, which decides the names of
 /// the platform folders under `binaries/`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum FmiVersion {
     /// FMI 2.0 (`fmiVersion="2.0"`): `linux64`, `win64`, … .
+    #[value(name = "2")]
     Fmi2,
     /// FMI 3.0 (`fmiVersion="3.0"`): platform tuples `x86_64-linux`, … .
+    #[value(name = "3")]
     Fmi3,
 }
 
