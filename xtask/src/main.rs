@@ -537,9 +537,7 @@ mod tests {
             bytes.push(0);
         }
         assert!(missing_fmi_symbols(&bytes, FmiVersion::Fmi2).is_empty());
-        assert!(
-            missing_fmi_symbols(b"\0fmi2DoStepX\0", FmiVersion::Fmi2).contains(&"fmi2DoStep")
-        );
+        assert!(missing_fmi_symbols(b"\0fmi2DoStepX\0", FmiVersion::Fmi2).contains(&"fmi2DoStep"));
         assert!(missing_fmi_symbols(&bytes, FmiVersion::Fmi3).contains(&"fmi3DoStep"));
     }
 
