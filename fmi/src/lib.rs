@@ -36,6 +36,7 @@ pub mod fmi2;
 pub mod fmi3;
 mod logger;
 mod model;
+mod raw;
 mod serialize;
 mod uri;
 

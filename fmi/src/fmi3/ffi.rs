@@ -17,7 +17,7 @@ use crate::fmi3::machine::{Call, Interface};
 use crate::fmi3::types::*;
 use crate::logger::{Logger, Status};
 use crate::model::Model;
-use std::ffi::CStr;
+use crate::raw::{self, c_str, overlap};
 use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
@@ -68,11 +68,10 @@ unsafe fn entry<M: Model>(
 }
 
 /// A slice from an importer's array, or a logged refusal if it is NULL with
-/// `n > 0`. A NULL array with `n == 0` is an empty slice.
+/// `n > 0` ([`raw::slice`]).
 ///
 /// # Safety
-/// A non-NULL `ptr` must point to at least `n` valid elements that stay
-/// valid and unaliased by writes for the lifetime `'a`.
+/// As [`raw::slice`].
 unsafe fn array<'a, T, M: Model>(
     inst: &Instance<M>,
     call: Call,
@@ -80,25 +79,14 @@ unsafe fn array<'a, T, M: Model>(
     ptr: *const T,
     n: usize,
 ) -> Result<&'a [T], fmi3Status> {
-    if n == 0 {
-        Ok(&[])
-    } else if ptr.is_null() {
-        Err(inst.refuse(
-            call,
-            &format!("{what} is NULL but {n} elements were announced"),
-        ))
-    } else {
-        // SAFETY: non-NULL, and by this function's contract valid for `n`
-        // elements during `'a`.
-        Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
-    }
+    // SAFETY: this function's contract is raw::slice's.
+    unsafe { raw::slice(ptr, n) }.map_err(|why| inst.refuse(call, &format!("{what} {why}")))
 }
 
-/// Like [`array`], for an array the FMU writes.
+/// Like [`array`], for an array the FMU writes ([`raw::slice_mut`]).
 ///
 /// # Safety
-/// A non-NULL `ptr` must point to at least `n` writable elements, not
-/// otherwise accessed during `'a`.
+/// As [`raw::slice_mut`].
 unsafe fn array_mut<'a, T, M: Model>(
     inst: &Instance<M>,
     call: Call,
@@ -106,18 +94,8 @@ unsafe fn array_mut<'a, T, M: Model>(
     ptr: *mut T,
     n: usize,
 ) -> Result<&'a mut [T], fmi3Status> {
-    if n == 0 {
-        Ok(&mut [])
-    } else if ptr.is_null() {
-        Err(inst.refuse(
-            call,
-            &format!("{what} is NULL but {n} elements were announced"),
-        ))
-    } else {
-        // SAFETY: non-NULL, and by this function's contract writable for `n`
-        // elements during `'a` with no other access.
-        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
-    }
+    // SAFETY: this function's contract is raw::slice_mut's.
+    unsafe { raw::slice_mut(ptr, n) }.map_err(|why| inst.refuse(call, &format!("{what} {why}")))
 }
 
 /// The importer's out-argument, or a logged refusal if it is NULL.
@@ -134,29 +112,6 @@ unsafe fn out<'a, T, M: Model>(
     match unsafe { ptr.as_mut() } {
         Some(r) => Ok(r),
         None => Err(inst.refuse(call, &format!("{what} is NULL"))),
-    }
-}
-
-/// Whether the arrays `a[..n]` and `b[..m]` share any byte (address
-/// arithmetic only; nothing is dereferenced).
-fn overlap<T>(a: *const T, n: usize, b: *const T, m: usize) -> bool {
-    let size = std::mem::size_of::<T>();
-    let (a0, b0) = (a as usize, b as usize);
-    let a1 = a0.saturating_add(n.saturating_mul(size));
-    let b1 = b0.saturating_add(m.saturating_mul(size));
-    n > 0 && m > 0 && !a.is_null() && !b.is_null() && a0 < b1 && b0 < a1
-}
-
-/// A Rust string from a C string; NULL is `None`.
-///
-/// # Safety
-/// A non-NULL `s` must be a NUL-terminated string valid during `'a`.
-unsafe fn c_str<'a>(s: fmi3String) -> Option<std::borrow::Cow<'a, str>> {
-    if s.is_null() {
-        None
-    } else {
-        // SAFETY: non-NULL and NUL-terminated by this function's contract.
-        Some(unsafe { CStr::from_ptr(s) }.to_string_lossy())
     }
 }
 
