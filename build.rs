@@ -213,11 +213,12 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         let initial_ok = match v.causality() {
             "input" => v.initial.is_none(),
             "local" => v.initial.as_deref() == Some("calculated"),
+            "output" => matches!(v.initial.as_deref(), Some("exact" | "calculated")),
             _ => v.initial.as_deref() == Some("exact"),
         };
         if !initial_ok {
             return Err(format!(
-                "variable {}: initial={:?} does not fit causality {} (inputs have none, locals are calculated, the rest exact)",
+                "variable {}: initial={:?} does not fit causality {} (inputs have none, locals are calculated, outputs exact (states) or calculated, the rest exact)",
                 v.name, v.initial, v.causality()
             ));
         }
@@ -650,13 +651,19 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
             v.causality() == "local" && v.real.as_ref().is_some_and(|r| r.derivative.is_none())
         })
         .collect();
+    // Outputs with initial="exact" are the states' initial conditions (a
+    // struct of start values); the calculated ones are signals (an enum).
+    let outputs = pick("output");
+    let (exact_outputs, signals): (Vec<_>, Vec<_>) = outputs
+        .into_iter()
+        .partition(|v| v.initial.as_deref() == Some("exact"));
     let groups = [
         Group {
             ty: "f64",
             enum_name: "Output",
             struct_name: "OutputValues",
             what: "outputs",
-            vars: pick("output"),
+            vars: exact_outputs,
         },
         Group {
             ty: "f64",
@@ -717,6 +724,12 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
         &states,
     )?;
     generate_locals(&mut out, "Derivative", "state derivatives", &derivatives)?;
+    generate_locals(
+        &mut out,
+        "Signal",
+        "outputs computed from the state and the inputs (initial=\"calculated\")",
+        &signals,
+    )?;
     generate_state_vector(&mut out, vars)?;
     writeln!(out, "impl IntParam {{")?;
     writeln!(
@@ -747,6 +760,8 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
     writeln!(out, "    Local(Local),")?;
     writeln!(out, "    /// A state derivative.")?;
     writeln!(out, "    Derivative(Derivative),")?;
+    writeln!(out, "    /// A calculated output.")?;
+    writeln!(out, "    Signal(Signal),")?;
     writeln!(out, "}}\n")?;
     writeln!(out, "impl RealVar {{")?;
     writeln!(
@@ -769,7 +784,11 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
             )?;
         }
     }
-    for (e, list) in [("Local", &states), ("Derivative", &derivatives)] {
+    for (e, list) in [
+        ("Local", &states),
+        ("Derivative", &derivatives),
+        ("Signal", &signals),
+    ] {
         for v in list.iter() {
             writeln!(
                 out,
@@ -785,6 +804,7 @@ fn generate(md: &ModelDescription) -> Result<String, std::fmt::Error> {
     writeln!(out, "        match self {{")?;
     writeln!(out, "            RealVar::Local(var) => var.name(),")?;
     writeln!(out, "            RealVar::Derivative(var) => var.name(),")?;
+    writeln!(out, "            RealVar::Signal(var) => var.name(),")?;
     for g in &groups {
         writeln!(
             out,

@@ -52,6 +52,9 @@
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
     </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
     <Unit name="kg">
       <BaseUnit kg="1"/>
     </Unit>
@@ -436,6 +439,87 @@
     <ScalarVariable name="der(T3_lag)" valueReference="615" description="Rate of the thrust lag state of thruster 3: the time derivative of state T3_lag" causality="local" variability="continuous" initial="calculated">
       <Real unit="N/s" derivative="95"/>
     </ScalarVariable>
+    <ScalarVariable name="F_ext_n" valueReference="107" description="North component (NED) of an external force applied at the attachment point (att_x, att_y, att_z), e.g. a tether; it rotates with the vehicle into the body frame and adds its moment about CO" causality="input" variability="continuous">
+      <Real unit="N" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_ext_e" valueReference="108" description="East component (NED) of an external force applied at the attachment point (att_x, att_y, att_z), e.g. a tether; it rotates with the vehicle into the body frame and adds its moment about CO" causality="input" variability="continuous">
+      <Real unit="N" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_ext_d" valueReference="109" description="Down component (NED) of an external force applied at the attachment point (att_x, att_y, att_z), e.g. a tether; it rotates with the vehicle into the body frame and adds its moment about CO" causality="input" variability="continuous">
+      <Real unit="N" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="X_ext" valueReference="110" description="External surge force in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
+      <Real unit="N" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="Y_ext" valueReference="111" description="External sway force in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
+      <Real unit="N" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="Z_ext" valueReference="112" description="External heave force in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
+      <Real unit="N" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="K_ext" valueReference="113" description="External roll moment about CO in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
+      <Real unit="N.m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="M_ext" valueReference="114" description="External pitch moment about CO in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
+      <Real unit="N.m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="N_ext" valueReference="115" description="External yaw moment about CO in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
+      <Real unit="N.m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="att_x" valueReference="266" description="Attachment point of the external NED force (F_ext_*), x relative to CO (body); the point whose position and velocity att_* report" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="att_y" valueReference="267" description="Attachment point of the external NED force (F_ext_*), y relative to CO (body); the point whose position and velocity att_* report" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="att_z" valueReference="268" description="Attachment point of the external NED force (F_ext_*), z relative to CO (body); the point whose position and velocity att_* report" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_dot" valueReference="16" description="Surge acceleration du/dt (body-frame components of the time derivative of nu, direct feedthrough of the forces)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_dot" valueReference="17" description="Sway acceleration dv/dt (body)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="w_dot" valueReference="18" description="Heave acceleration dw/dt (body)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="p_dot" valueReference="19" description="Roll acceleration dp/dt (body)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_dot" valueReference="20" description="Pitch acceleration dq/dt (body)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="r_dot" valueReference="21" description="Yaw acceleration dr/dt (body)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="x_dot" valueReference="22" description="North velocity of CO over ground, R(Theta) [u v w]" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="y_dot" valueReference="23" description="East velocity of CO over ground" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="z_dot" valueReference="24" description="Down velocity of CO over ground" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="att_n" valueReference="25" description="North position of the attachment point (att_x, att_y, att_z): x + R(Theta) r_att" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="att_e" valueReference="26" description="East position of the attachment point" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="att_d" valueReference="27" description="Down position (depth) of the attachment point" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="att_vn" valueReference="28" description="North velocity of the attachment point over ground: R(Theta) (v + omega x r_att)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="att_ve" valueReference="29" description="East velocity of the attachment point" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="att_vd" valueReference="30" description="Down velocity of the attachment point" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -454,6 +538,21 @@
       <Unknown index="13" dependencies="16 93"/>
       <Unknown index="14" dependencies="17 94"/>
       <Unknown index="15" dependencies="18 95"/>
+      <Unknown index="124" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
+      <Unknown index="125" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
+      <Unknown index="126" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
+      <Unknown index="127" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
+      <Unknown index="128" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
+      <Unknown index="129" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
+      <Unknown index="130" dependencies="7 8 9 89 90 91 92"/>
+      <Unknown index="131" dependencies="7 8 9 89 90 91 92"/>
+      <Unknown index="132" dependencies="7 8 9 89 90 91 92"/>
+      <Unknown index="133" dependencies="1 89 90 91 92"/>
+      <Unknown index="134" dependencies="2 89 90 91 92"/>
+      <Unknown index="135" dependencies="3 89 90 91 92"/>
+      <Unknown index="136" dependencies="7 8 9 10 11 12 89 90 91 92"/>
+      <Unknown index="137" dependencies="7 8 9 10 11 12 89 90 91 92"/>
+      <Unknown index="138" dependencies="7 8 9 10 11 12 89 90 91 92"/>
     </Outputs>
     <Derivatives>
       <Unknown index="96" dependencies="7 8 9 89 90 91 92"/>
@@ -463,12 +562,12 @@
       <Unknown index="100" dependencies="10 11 12 89 90 91 92"/>
       <Unknown index="101" dependencies="10 11 12 89 90 91 92"/>
       <Unknown index="102" dependencies="10 11 12 89 90 91 92"/>
-      <Unknown index="103" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
-      <Unknown index="104" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
-      <Unknown index="105" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
-      <Unknown index="106" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
-      <Unknown index="107" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
-      <Unknown index="108" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95"/>
+      <Unknown index="103" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
+      <Unknown index="104" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
+      <Unknown index="105" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
+      <Unknown index="106" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
+      <Unknown index="107" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
+      <Unknown index="108" dependencies="7 8 9 10 11 12 16 17 18 19 20 21 89 90 91 92 93 94 95 112 113 114 115 116 117 118 119 120"/>
       <Unknown index="109" dependencies="16 93"/>
       <Unknown index="110" dependencies="17 94"/>
       <Unknown index="111" dependencies="18 95"/>
@@ -497,6 +596,21 @@
       <Unknown index="109"/>
       <Unknown index="110"/>
       <Unknown index="111"/>
+      <Unknown index="124"/>
+      <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="127"/>
+      <Unknown index="128"/>
+      <Unknown index="129"/>
+      <Unknown index="130"/>
+      <Unknown index="131"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
+      <Unknown index="135"/>
+      <Unknown index="136"/>
+      <Unknown index="137"/>
+      <Unknown index="138"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

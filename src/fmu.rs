@@ -8,7 +8,7 @@ use crate::physics::model_exchange::Linearization;
 use crate::physics::vehicle::{StateVector, StepError, STATE_LEN};
 use crate::plant::{Plant, Snapshot, DEFAULT_TOLERANCE, SNAPSHOT_VALUES};
 use crate::variables::{
-    Derivative, Input, IntParam, Output, RealVar, StrParam, GUID, MODEL_IDENTIFIER,
+    Derivative, Input, IntParam, Output, RealVar, Signal, StrParam, GUID, MODEL_IDENTIFIER,
     STATE_VALUE_REFERENCES,
 };
 use fmi_export::{Access, Model, StepFailure, VarType, Variable};
@@ -36,6 +36,7 @@ impl Model for Plant {
                     RealVar::Output(_) => Access::OutputWithStart,
                     RealVar::Param(p) if p.is_tunable() => Access::TunableParameter,
                     RealVar::Param(_) => Access::FixedParameter,
+                    RealVar::Signal(_) => Access::CalculatedOutput,
                     RealVar::Local(_) | RealVar::Derivative(_) => Access::CalculatedLocal,
                 },
             }),
@@ -215,7 +216,8 @@ const VR_TABLE_LEN: usize = 1024;
 
 /// Per value reference: 0 if it is not an unknown of a directional
 /// derivative, else 1 + its row in `[A B; C D]` (the 16 state derivatives,
-/// then the 15 outputs). A table, so that a call costs no search.
+/// then the 15 state outputs, then the 15 calculated outputs). A table, so
+/// that a call costs no search.
 const UNKNOWN_ROW: [u8; VR_TABLE_LEN] = {
     let mut table = [0u8; VR_TABLE_LEN];
     let mut i = 0;
@@ -228,11 +230,17 @@ const UNKNOWN_ROW: [u8; VR_TABLE_LEN] = {
         table[Output::ALL[i].value_reference() as usize] = (1 + STATE_LEN + i) as u8;
         i += 1;
     }
+    let mut i = 0;
+    while i < Signal::ALL.len() {
+        table[Signal::ALL[i].value_reference() as usize] =
+            (1 + STATE_LEN + Output::ALL.len() + i) as u8;
+        i += 1;
+    }
     table
 };
 
 /// Per value reference: 0 if it is not a known, else 1 + its column in
-/// `[A B; C D]` (the 16 continuous states, then the 6 inputs).
+/// `[A B; C D]` (the 16 continuous states, then the 15 inputs).
 const KNOWN_COLUMN: [u8; VR_TABLE_LEN] = {
     let mut table = [0u8; VR_TABLE_LEN];
     let mut i = 0;
@@ -290,7 +298,9 @@ fn partial(lin: &Linearization, unknown: u32, known: u32) -> Result<f64, String>
 
 /// The output order of [`Linearization`]'s `C`/`D` rows is the model
 /// description's (checked by a unit test).
-const _: () = assert!(Output::ALL.len() == crate::physics::model_exchange::OUTPUT_LEN);
+const _: () =
+    assert!(Output::ALL.len() + Signal::ALL.len() == crate::physics::model_exchange::OUTPUT_LEN);
+const _: () = assert!(Input::ALL.len() == crate::physics::model_exchange::INPUT_LEN);
 
 /// The importer's view of a step the plant could not make.
 fn step_failure(plant: &Plant, error: StepError, from: f64, step: f64) -> StepFailure {

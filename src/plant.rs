@@ -5,6 +5,7 @@
 //! guarantees that its values stay finite and physically valid.
 
 use crate::parameter_file;
+use crate::physics::external::ExternalForces;
 use crate::physics::integrator::Method;
 use crate::physics::kinematics::quaternion_from_euler;
 use crate::physics::model_exchange::{normalized, Linearization};
@@ -13,9 +14,9 @@ use crate::physics::vehicle::{
 };
 use crate::variables::{
     Input, Inputs, IntParam, IntParameters, Local, Output, OutputValues, Param, Parameters,
-    RealVar, StrParam,
+    RealVar, Signal, StrParam,
 };
-use nalgebra::Vector3;
+use nalgebra::{Vector3, Vector6};
 use std::fmt;
 use std::path::Path;
 
@@ -256,10 +257,30 @@ impl Plant {
 
     fn held(&self, vehicle: &Vehicle) -> HeldInputs {
         let i = &self.snap.inputs;
-        vehicle.hold_inputs(
-            [i.u1, i.u2, i.u3],
-            Vector3::new(i.current_n, i.current_e, i.current_d),
-        )
+        vehicle
+            .hold_inputs(
+                [i.u1, i.u2, i.u3],
+                Vector3::new(i.current_n, i.current_e, i.current_d),
+            )
+            .with_external(ExternalForces {
+                ned: Vector3::new(i.F_ext_n, i.F_ext_e, i.F_ext_d),
+                body: Vector6::new(i.X_ext, i.Y_ext, i.Z_ext, i.K_ext, i.M_ext, i.N_ext),
+            })
+    }
+
+    /// A calculated output at the current state and inputs (before
+    /// initialization at the provisional initial state; 0 if the
+    /// parameters are invalid).
+    fn signal(&self, s: Signal) -> f64 {
+        match &self.vehicle {
+            Some(v) if self.model_exchange => {
+                v.signal(&normalized(&self.snap.state), &self.held(v), s)
+            }
+            Some(v) => v.signal(&self.snap.state, &self.held(v), s),
+            None => self
+                .provisional()
+                .map_or(0.0, |(v, x)| v.signal(&x, &self.held(&v), s)),
+        }
     }
 
     /// The value of any Real variable. Before initialization outputs are
@@ -276,6 +297,7 @@ impl Plant {
                 None => self.snap.start.get(o),
             },
             RealVar::Local(l) => self.local(l),
+            RealVar::Signal(s) => self.signal(s),
             // Before initialization with invalid parameters there are none: 0.
             RealVar::Derivative(d) => self
                 .derivatives()
@@ -324,7 +346,7 @@ impl Plant {
         self.jacobian = None;
         match var {
             // Calculated: the FMI layer never sets them.
-            RealVar::Local(_) | RealVar::Derivative(_) => {}
+            RealVar::Local(_) | RealVar::Derivative(_) | RealVar::Signal(_) => {}
             RealVar::Input(i) => *self.snap.inputs.get_mut(i) = value,
             RealVar::Output(o) => *self.snap.start.get_mut(o) = value,
             RealVar::Param(p) => {

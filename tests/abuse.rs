@@ -1103,7 +1103,7 @@ fn unknown_value_references(suite: &mut Suite) {
     const CLASS: &str = "unknown value reference";
     let x = vr("x");
     let u1 = vr("u1");
-    for bad in [0, 16, 100, 107, 200, 266, 300, 9999, u32::MAX] {
+    for bad in [0, 31, 100, 116, 200, 269, 300, 9999, u32::MAX] {
         suite.run(Spec::new(
             CLASS,
             "fmi2GetReal",

@@ -9,13 +9,24 @@ use common::*;
 mod counting_alloc;
 use counting_alloc::allocations;
 
+/// All inputs, the external forces non-zero (so their path is exercised; no
+/// yaw moment, which would change the turn the test checks):
+/// u1, u2, u3, current, NED force, body force and moment.
+fn external_inputs(u1: f64) -> [f64; 15] {
+    [
+        u1, 8.0, -3.0, 0.1, 0.0, 0.0, 0.5, 0.0, 0.2, 0.1, 0.0, -0.1, 0.0, 0.01, 0.0,
+    ]
+}
+
 #[test]
 fn stepping_getting_setting_and_state_restore_do_not_allocate() {
     use amc_rov_iv::fmi::{fmi2GetFMUstate, fmi2SetFMUstate};
     let mut s = Slave::new("hot", &[]);
     let inputs = input_vrs();
     let outputs = output_vrs();
+    let signals = signal_vrs();
     let mut values = vec![0.0; outputs.len()];
+    let mut signal_values = vec![0.0; signals.len()];
     let tunable = [vr("X_uu"), vr("t1_k_fwd")];
     let mut state = std::ptr::null_mut();
     // SAFETY: live instance, valid out-pointer (allocates the state once).
@@ -24,9 +35,10 @@ fn stepping_getting_setting_and_state_restore_do_not_allocate() {
     let before = allocations();
     for k in 0..1000 {
         let t = k as f64 * 0.01;
-        s.set(&inputs, &[12.0 * t.sin(), 8.0, -3.0, 0.1, 0.0, 0.0]);
+        s.set(&inputs, &external_inputs(12.0 * t.sin()));
         s.step(0.01);
         s.get(&outputs, &mut values);
+        s.get(&signals, &mut signal_values);
         if k % 100 == 0 {
             s.set(&tunable, &[-26.0 - t, 0.43]);
             // SAFETY: overwriting the instance's own state, then restoring it.
@@ -68,7 +80,9 @@ fn model_exchange_step_path_does_not_allocate() {
     let outputs = output_vrs();
     let states = state_vrs();
     let derivatives = derivative_vrs();
+    let signals = signal_vrs();
     let mut y = vec![0.0; outputs.len()];
+    let mut y_signals = vec![0.0; signals.len()];
     let (mut x, mut dx) = ([0.0; NX], [0.0; NX]);
     let mut column = [0.0; NX];
     let mut jdx = [0.0; NX];
@@ -80,11 +94,12 @@ fn model_exchange_step_path_does_not_allocate() {
     let before = allocations();
     for k in 0..1000 {
         let t = k as f64 * h;
-        me.set(&inputs, &[12.0 * (5.0 * t).sin(), 8.0, -3.0, 0.1, 0.0, 0.0]);
+        me.set(&inputs, &external_inputs(12.0 * (5.0 * t).sin()));
         me.set_time(t);
         me.set_states(&x);
         me.derivatives(&mut dx);
         me.get(&outputs, &mut y);
+        me.get(&signals, &mut y_signals);
         // One column of ∂der/∂x (the state k mod 16), and the product of
         // the whole Jacobian with a seed of ones.
         me.directional(

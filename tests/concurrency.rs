@@ -12,14 +12,15 @@ use common::*;
 /// Runs instance `k` of a batch for 2 s and returns its outputs' bits.
 fn run(k: usize) -> Vec<u64> {
     let mut s = Slave::new(&format!("rov{k}"), &[(vr("X_uu"), -20.0 - k as f64 * 0.01)]);
-    let inputs = input_vrs();
+    // The voltages and the current (the first six inputs).
+    let inputs = &input_vrs()[..6];
     let outputs = output_vrs();
     let mut values = vec![0.0; outputs.len()];
     let kf = k as f64;
     for step in 0..200 {
         let t = step as f64 * 0.01;
         s.set(
-            &inputs,
+            inputs,
             &[
                 12.0 * (0.1 * kf + t).sin(),
                 10.0,
@@ -51,14 +52,15 @@ fn eight_threads_of_a_hundred_instances_match_the_serial_runs_bit_for_bit() {
 /// states, derivatives and the column `∂der(x)/∂u1` of the Jacobian, as bits.
 fn run_model_exchange(k: usize) -> Vec<u64> {
     let me = Me::new(&format!("me{k}"), &[(vr("X_uu"), -20.0 - k as f64 * 0.01)]);
-    let inputs = input_vrs();
+    // The voltages and the current (the first six inputs).
+    let inputs = &input_vrs()[..6];
     let outputs = output_vrs();
     let kf = k as f64;
     let h = 0.01;
     for step in 0..200 {
         let t = step as f64 * h;
         me.set(
-            &inputs,
+            inputs,
             &[
                 12.0 * (0.1 * kf + t).sin(),
                 10.0,

@@ -22,7 +22,33 @@ const STATES: [&str; 16] = [
     "x", "y", "z", "quat_w", "quat_x", "quat_y", "quat_z", "u", "v", "w", "p", "q", "r", "T1_lag",
     "T2_lag", "T3_lag",
 ];
-const ALL_INPUTS: [&str; 6] = ["u1", "u2", "u3", "current_n", "current_e", "current_d"];
+const ALL_INPUTS: [&str; 15] = [
+    "u1",
+    "u2",
+    "u3",
+    "current_n",
+    "current_e",
+    "current_d",
+    "F_ext_n",
+    "F_ext_e",
+    "F_ext_d",
+    "X_ext",
+    "Y_ext",
+    "Z_ext",
+    "K_ext",
+    "M_ext",
+    "N_ext",
+];
+/// The calculated outputs: accelerations, NED velocity, attachment point.
+const SIGNALS: [&str; 15] = [
+    "u_dot", "v_dot", "w_dot", "p_dot", "q_dot", "r_dot", "x_dot", "y_dot", "z_dot", "att_n",
+    "att_e", "att_d", "att_vn", "att_ve", "att_vd",
+];
+
+/// Every output: the states' (OUTPUTS), then the calculated ones.
+fn all_outputs() -> Vec<&'static str> {
+    OUTPUTS.iter().chain(SIGNALS.iter()).copied().collect()
+}
 
 fn derivative_names() -> Vec<String> {
     STATES.iter().map(|s| format!("der({s})")).collect()
@@ -73,7 +99,8 @@ impl Rng {
 }
 
 /// A vehicle with nothing symmetric: CO away from G and from B, all products
-/// of inertia, tilted thrusters, and a choice of thrust lags.
+/// of inertia, tilted thrusters, an attachment point away from CO, and a
+/// choice of thrust lags.
 fn general_vehicle(taus: [f64; 3]) -> Vec<(&'static str, f64)> {
     vec![
         ("x_g", 0.012),
@@ -91,6 +118,9 @@ fn general_vehicle(taus: [f64; 3]) -> Vec<(&'static str, f64)> {
         ("t2_dz", -0.08),
         ("t3_dx", 0.07),
         ("t3_dy", -0.04),
+        ("att_x", 0.15),
+        ("att_y", -0.05),
+        ("att_z", 0.1),
         ("t1_tau", taus[0]),
         ("t2_tau", taus[1]),
         ("t3_tau", taus[2]),
@@ -148,6 +178,10 @@ fn randomize(fmu: &Fmu, rng: &mut Rng) {
     for _ in 0..3 {
         inputs.push(rng.uniform(-0.03, 0.03));
     }
+    // External NED force, body force and body moment.
+    for bound in [2.0, 2.0, 2.0, 1.0, 1.0, 1.0, 0.2, 0.2, 0.2] {
+        inputs.push(rng.uniform(-bound, bound));
+    }
     assert_eq!(fmu.set(&vrs(&ALL_INPUTS), &inputs), OK);
 }
 
@@ -160,9 +194,8 @@ fn jacobian_column(fmu: &Fmu, unknowns: &[u32], known: u32) -> Vec<f64> {
 
 fn all_unknowns() -> (Vec<&'static str>, Vec<u32>) {
     let ders = derivative_names();
-    let names: Vec<&'static str> = OUTPUTS
-        .iter()
-        .copied()
+    let names: Vec<&'static str> = all_outputs()
+        .into_iter()
         .chain(ders.iter().map(|d| var(d).name.as_str()))
         .collect();
     let refs = names.iter().map(|n| vr(n)).collect();
@@ -265,7 +298,7 @@ fn the_quaternion_norm_changes_no_output_and_no_force() {
     randomize(&fmu, &mut rng);
     let (_, x) = fmu.read_array(api().get_continuous_states, 16);
     let (_, dx) = fmu.read_array(api().get_derivatives, 16);
-    let (_, y) = fmu.get(&vrs(&OUTPUTS));
+    let (_, y) = fmu.get(&vrs(&all_outputs()));
     let norm = x[3..7].iter().map(|v| v * v).sum::<f64>().sqrt();
     let scale = 1.7;
     let mut scaled = x.clone();
@@ -274,12 +307,12 @@ fn the_quaternion_norm_changes_no_output_and_no_force() {
     }
     assert_eq!(fmu.set_states(&scaled), OK);
     let (_, dx2) = fmu.read_array(api().get_derivatives, 16);
-    let (_, y2) = fmu.get(&vrs(&OUTPUTS));
+    let (_, y2) = fmu.get(&vrs(&all_outputs()));
     for (k, (a, b)) in y.iter().zip(&y2).enumerate() {
         assert!(
             (a - b).abs() <= 1e-14 * a.abs().max(1.0),
             "output {}: {a} vs {b}",
-            OUTPUTS[k]
+            all_outputs()[k]
         );
     }
     for k in (0..3).chain(7..16) {
@@ -458,7 +491,7 @@ fn central(fmu: &Fmu, known: &str, h: f64, f: &impl Fn(&Fmu) -> Vec<f64>) -> Vec
 #[test]
 fn directional_derivatives_equal_central_finite_differences() {
     let unknowns_of = |fmu: &Fmu| {
-        let (_, mut values) = fmu.get(&vrs(&OUTPUTS));
+        let (_, mut values) = fmu.get(&vrs(&all_outputs()));
         let (_, dx) = fmu.read_array(api().get_derivatives, 16);
         values.extend(dx);
         values

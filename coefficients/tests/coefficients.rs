@@ -68,11 +68,14 @@ fn the_model_description_start_values_are_the_estimate() {
         xml,
         "{REGENERATE}"
     );
-    // Every Real parameter but the numerical h_max is estimated.
+    // Every Real parameter is estimated but the numerical h_max and the
+    // attachment point of the external force (where a user hooks a cable
+    // on: not a property of the vehicle's geometry).
+    let not_estimated = [Param::h_max, Param::att_x, Param::att_y, Param::att_z];
     for param in Param::ALL {
         assert_eq!(
             est.get(param).is_some(),
-            param != Param::h_max,
+            !not_estimated.contains(&param),
             "{}",
             param.name()
         );

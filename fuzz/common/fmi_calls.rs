@@ -313,7 +313,7 @@ impl<'a> Decoder<'a> {
         let b = self.u8();
         match b {
             0..=219 => known[b as usize % known.len()],
-            220..=239 => [0, 16, 100, 107, 200, 266, 300, u32::MAX][b as usize % 8],
+            220..=239 => [0, 31, 100, 116, 200, 269, 300, u32::MAX][b as usize % 8],
             _ => self.u32(),
         }
     }
@@ -673,7 +673,7 @@ unsafe fn check_directional(
         assert!(
             matches!(
                 RealVar::from_value_reference(u),
-                Some(RealVar::Output(_) | RealVar::Derivative(_))
+                Some(RealVar::Output(_) | RealVar::Signal(_) | RealVar::Derivative(_))
             ),
             "fmi2GetDirectionalDerivative accepted the unknown {u}"
         );

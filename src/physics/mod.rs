@@ -13,6 +13,7 @@
 
 pub mod added_mass;
 pub mod damping;
+pub mod external;
 pub mod integrator;
 pub mod kinematics;
 pub mod model_exchange;

@@ -17,6 +17,7 @@
 
 use super::added_mass::coriolis_a_forces_jacobian;
 use super::damping::damping_forces_jacobian;
+use super::external::{point_force_about_co_jacobian, point_velocity_body};
 use super::kinematics::{
     normalization_jacobian, pitch_gradient, quaternion_norm_restoring,
     quaternion_norm_restoring_jacobian, quaternion_rate_jacobian_omega, quaternion_rate_jacobian_q,
@@ -27,12 +28,16 @@ use super::restoring::restoring_forces_jacobian;
 use super::rigid_body::coriolis_rb_forces_jacobian;
 use super::skew;
 use super::vehicle::{HeldInputs, StateVector, Vehicle, NU, POS, QUAT, STATE_LEN, THRUST};
-use nalgebra::{Matrix6, SMatrix, Vector3, Vector4, Vector6};
+use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3, Vector4, Vector6};
 
-/// Number of inputs: `u1, u2, u3, current_n, current_e, current_d`.
-pub const INPUT_LEN: usize = 6;
-/// Number of outputs: `x, y, z, φ, θ, ψ, u, v, w, p, q, r, T1, T2, T3`.
-pub const OUTPUT_LEN: usize = 15;
+/// Number of inputs: `u1, u2, u3, current_n, current_e, current_d`, the NED
+/// force `F_ext_n, F_ext_e, F_ext_d` and the body generalized force
+/// `X_ext … N_ext`.
+pub const INPUT_LEN: usize = 15;
+/// Number of outputs: `x, y, z, φ, θ, ψ, u, v, w, p, q, r, T1, T2, T3`, then
+/// the calculated ones `u_dot … r_dot`, `x_dot, y_dot, z_dot`,
+/// `att_n, att_e, att_d`, `att_vn, att_ve, att_vd`.
+pub const OUTPUT_LEN: usize = 30;
 
 /// Offset of the Euler angles among the outputs.
 const EULER_OUT: usize = 3;
@@ -40,8 +45,20 @@ const EULER_OUT: usize = 3;
 const NU_OUT: usize = 6;
 /// Offset of the delivered thrusts among the outputs.
 const THRUST_OUT: usize = 12;
+/// Offset of the body accelerations among the outputs.
+const ACCELERATION_OUT: usize = 15;
+/// Offset of the NED velocity of CO among the outputs.
+const NED_VELOCITY_OUT: usize = 21;
+/// Offset of the attachment point's NED position among the outputs.
+const ATTACHMENT_OUT: usize = 24;
+/// Offset of the attachment point's NED velocity among the outputs.
+const ATTACHMENT_VELOCITY_OUT: usize = 27;
 /// Offset of the current among the inputs.
 const CURRENT_IN: usize = 3;
+/// Offset of the NED external force among the inputs.
+const EXTERNAL_NED_IN: usize = 6;
+/// Offset of the body external generalized force among the inputs.
+const EXTERNAL_BODY_IN: usize = 9;
 
 /// The linearization `δẋ = A δx + B δu`, `δy = C δx + D δu` at one point
 /// (states in [`StateVector`] order, inputs and outputs as
@@ -50,11 +67,11 @@ const CURRENT_IN: usize = 3;
 pub struct Linearization {
     /// `∂ẋ/∂x` (16×16).
     pub a: SMatrix<f64, STATE_LEN, STATE_LEN>,
-    /// `∂ẋ/∂u` (16×6).
+    /// `∂ẋ/∂u` (16×15).
     pub b: SMatrix<f64, STATE_LEN, INPUT_LEN>,
-    /// `∂y/∂x` (15×16).
+    /// `∂y/∂x` (30×16).
     pub c: SMatrix<f64, OUTPUT_LEN, STATE_LEN>,
-    /// `∂y/∂u` (15×6).
+    /// `∂y/∂u` (30×15).
     pub d: SMatrix<f64, OUTPUT_LEN, INPUT_LEN>,
 }
 
@@ -169,6 +186,18 @@ impl Vehicle {
             }
         }
 
+        // τ_ext = [I; S(r_att)] Rᵀ f_n + τ_body
+        let point = point_force_about_co_jacobian(self.attachment_point());
+        if let Some(ext) = &held.external {
+            let d_force_d_q = rotate_to_body_jacobian(&q_hat, &ext.ned) * chain;
+            let mut nu_dot_q = a.fixed_view_mut::<6, 4>(NU, QUAT);
+            nu_dot_q += self.mass_inv * point * d_force_d_q;
+        }
+        b.fixed_view_mut::<6, 3>(NU, EXTERNAL_NED_IN)
+            .copy_from(&(self.mass_inv * point * rot.transpose()));
+        b.fixed_view_mut::<6, 6>(NU, EXTERNAL_BODY_IN)
+            .copy_from(&self.mass_inv);
+
         // Outputs: the position and ν are states; the angles come from q̂.
         for k in 0..3 {
             c[(k, POS + k)] = 1.0;
@@ -187,6 +216,26 @@ impl Vehicle {
             c.fixed_view_mut::<1, 4>(EULER_OUT + k, QUAT)
                 .copy_from(&(gradient * chain));
         }
+        // The body accelerations are the ν rows of the right-hand side, the
+        // NED velocity of CO its position rows.
+        c.fixed_view_mut::<6, STATE_LEN>(ACCELERATION_OUT, 0)
+            .copy_from(&a.fixed_rows::<6>(NU));
+        d.fixed_view_mut::<6, INPUT_LEN>(ACCELERATION_OUT, 0)
+            .copy_from(&b.fixed_rows::<6>(NU));
+        c.fixed_view_mut::<3, STATE_LEN>(NED_VELOCITY_OUT, 0)
+            .copy_from(&a.fixed_rows::<3>(POS));
+        // p + R r_att and R (v + ω × r_att)
+        let r_att = self.attachment_point();
+        c.fixed_view_mut::<3, 3>(ATTACHMENT_OUT, POS)
+            .copy_from(&Matrix3::identity());
+        c.fixed_view_mut::<3, 4>(ATTACHMENT_OUT, QUAT)
+            .copy_from(&(rotate_jacobian(&q_hat, r_att) * chain));
+        c.fixed_view_mut::<3, 4>(ATTACHMENT_VELOCITY_OUT, QUAT)
+            .copy_from(&(rotate_jacobian(&q_hat, &point_velocity_body(&v, &omega, r_att)) * chain));
+        c.fixed_view_mut::<3, 3>(ATTACHMENT_VELOCITY_OUT, NU)
+            .copy_from(&rot);
+        c.fixed_view_mut::<3, 3>(ATTACHMENT_VELOCITY_OUT, NU + 3)
+            .copy_from(&(-(rot * skew(r_att))));
         Linearization { a, b, c, d }
     }
 }

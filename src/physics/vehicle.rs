@@ -4,6 +4,7 @@
 
 use super::added_mass::{added_mass_diagonal, coriolis_a_forces, mass_matrix_a};
 use super::damping::{damping_forces, linear_derivatives, quadratic_derivatives};
+use super::external::{point_force_about_co, point_position, point_velocity_body, ExternalForces};
 use super::integrator::{dopri5, rk4_step, substep_count, AdaptiveError, Method, SubstepError};
 use super::kinematics::{
     euler_from_quaternion, pitch_from_quaternion, quaternion_from_euler, quaternion_rate,
@@ -12,7 +13,7 @@ use super::kinematics::{
 use super::restoring::restoring_forces;
 use super::rigid_body::{centre_of_gravity, coriolis_rb_forces, inertia_about_co, mass_matrix_rb};
 use super::thrusters::{allocation_matrix, Thruster};
-use crate::variables::{Output, OutputValues, Param, Parameters};
+use crate::variables::{Output, OutputValues, Param, Parameters, Signal};
 use nalgebra::{Matrix3, Matrix6, Matrix6x3, SVector, Vector3, Vector4, Vector6};
 use std::fmt;
 
@@ -40,6 +41,19 @@ pub struct HeldInputs {
     pub steady_thrust: Vector3<f64>,
     /// Ocean current in NED, `v_c` \[m/s\].
     pub current_ned: Vector3<f64>,
+    /// External forces, `None` when all are zero.
+    pub external: Option<ExternalForces>,
+}
+
+impl HeldInputs {
+    /// These inputs with the external forces `external` (left out when they
+    /// are all zero).
+    pub fn with_external(self, external: ExternalForces) -> HeldInputs {
+        HeldInputs {
+            external: (!external.is_zero()).then_some(external),
+            ..self
+        }
+    }
 }
 
 /// A parameter value that breaks a physical rule.
@@ -96,6 +110,7 @@ pub struct Vehicle {
     pub(super) buoyancy: f64,
     pub(super) r_g: Vector3<f64>,
     pub(super) r_b: Vector3<f64>,
+    pub(super) r_att: Vector3<f64>,
     pub(super) inertia_co: Matrix3<f64>,
     mass: Matrix6<f64>,
     pub(super) mass_a: Vector6<f64>,
@@ -277,6 +292,7 @@ impl Vehicle {
             buoyancy: p.rho * p.g * p.volume,
             r_g: centre_of_gravity(p),
             r_b: Vector3::new(p.x_b, p.y_b, p.z_b),
+            r_att: Vector3::new(p.att_x, p.att_y, p.att_z),
             inertia_co: inertia_about_co(p),
             mass,
             mass_a: added_mass_diagonal(p),
@@ -324,6 +340,7 @@ impl Vehicle {
                 t3.steady_thrust(voltages[2]),
             ),
             current_ned,
+            external: None,
         }
     }
 
@@ -342,12 +359,26 @@ impl Vehicle {
         self.allocation * thrust
     }
 
+    /// The attachment point of the external NED force, body frame relative
+    /// to CO \[m\].
+    pub fn attachment_point(&self) -> &Vector3<f64> {
+        &self.r_att
+    }
+
+    /// Generalized external force about CO in attitude `rot`: the NED force
+    /// rotated into the body frame at the attachment point, plus the body
+    /// force, `τ_ext = [Rᵀ f_n; r_att × Rᵀ f_n] + τ_body`.
+    pub fn external_forces(&self, rot: &Matrix3<f64>, ext: &ExternalForces) -> Vector6<f64> {
+        point_force_about_co(&self.r_att, &(rot.transpose() * ext.ned)) + ext.body
+    }
+
     /// The right-hand side `ẋ = f(x)` of the full model:
     ///
     /// ```text
     /// ν_c = [Rᵀ v_c; 0],  ν_r = ν − ν_c
     /// M ν̇_r = τ − C_RB(ν_r) ν_r − C_A(ν_r) ν_r − D(ν_r) ν_r − g(η)
     /// ν̇ = ν̇_r + [−S(ω) Rᵀ v_c; 0]
+    /// τ = A T + [Rᵀ f_n; r_att × Rᵀ f_n] + τ_body   (external forces, if any)
     /// ṗ = R ν₁,  q̇ = ½ [−εᵀ; ηI + S(ε)] ω,  Ṫ = (T_ss − T)/tau
     /// ```
     pub fn derivative(&self, x: &StateVector, held: &HeldInputs) -> StateVector {
@@ -363,7 +394,7 @@ impl Vehicle {
         let thrust = self.delivered_thrust(x, held);
         let tau = self.thruster_forces(&thrust);
         let down_in_body = rot.row(2).transpose();
-        let forces = tau
+        let mut forces = tau
             - coriolis_rb_forces(self.params.m, &self.r_g, &self.inertia_co, &nu_r)
             - coriolis_a_forces(&self.mass_a, &nu_r)
             - damping_forces(&self.damping_linear, &self.damping_quadratic, &nu_r)
@@ -374,6 +405,9 @@ impl Vehicle {
                 &self.r_b,
                 &down_in_body,
             );
+        if let Some(ext) = &held.external {
+            forces += self.external_forces(&rot, ext);
+        }
         let mut nu_dot = self.mass_inv * forces;
         let current_rate = -omega.cross(&current_body);
         for i in 0..3 {
@@ -527,6 +561,37 @@ impl Vehicle {
             Output::T1 => self.delivered_thrust(x, &held()).x,
             Output::T2 => self.delivered_thrust(x, &held()).y,
             Output::T3 => self.delivered_thrust(x, &held()).z,
+        }
+    }
+
+    /// One calculated output in state `x` with the inputs `held`: the body
+    /// accelerations (the ν rows of [`Vehicle::derivative`]), the NED
+    /// velocity of CO, and the attachment point's NED position and velocity.
+    pub fn signal(&self, x: &StateVector, held: &HeldInputs, s: Signal) -> f64 {
+        let q: Vector4<f64> = x.fixed_rows::<4>(QUAT).into_owned();
+        let rot = || rotation_from_quaternion(&q);
+        let v: Vector3<f64> = x.fixed_rows::<3>(NU).into_owned();
+        let omega: Vector3<f64> = x.fixed_rows::<3>(NU + 3).into_owned();
+        let position: Vector3<f64> = x.fixed_rows::<3>(POS).into_owned();
+        let acceleration = |k: usize| self.derivative(x, held)[NU + k];
+        let attachment = || point_position(&position, &rot(), &self.r_att);
+        let attachment_velocity = || rot() * point_velocity_body(&v, &omega, &self.r_att);
+        match s {
+            Signal::u_dot => acceleration(0),
+            Signal::v_dot => acceleration(1),
+            Signal::w_dot => acceleration(2),
+            Signal::p_dot => acceleration(3),
+            Signal::q_dot => acceleration(4),
+            Signal::r_dot => acceleration(5),
+            Signal::x_dot => (rot() * v).x,
+            Signal::y_dot => (rot() * v).y,
+            Signal::z_dot => (rot() * v).z,
+            Signal::att_n => attachment().x,
+            Signal::att_e => attachment().y,
+            Signal::att_d => attachment().z,
+            Signal::att_vn => attachment_velocity().x,
+            Signal::att_ve => attachment_velocity().y,
+            Signal::att_vd => attachment_velocity().z,
         }
     }
 

@@ -106,6 +106,14 @@ pub fn output_vrs() -> Vec<u32> {
     Output::ALL.iter().map(|o| o.value_reference()).collect()
 }
 
+/// The calculated outputs (accelerations, NED velocity, attachment point).
+pub fn signal_vrs() -> Vec<u32> {
+    amc_rov_iv::variables::Signal::ALL
+        .iter()
+        .map(|o| o.value_reference())
+        .collect()
+}
+
 pub fn vr(name: &str) -> u32 {
     (0..10_000)
         .find(|&v| RealVar::from_value_reference(v).is_some_and(|r| r.name() == name))
