@@ -163,8 +163,12 @@ class MEModel:
         self.state_names = [s.name for s in self.states]
         self.state_vrs = [s.valueReference for s in self.states]
         self.der_vrs = [d.variable.valueReference for d in md.derivatives]
-        self.output_names = [o.variable.name for o in md.outputs]
-        self.output_vrs = [o.variable.valueReference for o in md.outputs]
+        # The outputs of the states (initial="exact"): C and D as before the
+        # force ports. The calculated outputs (accelerations, attachment point)
+        # are rows of A and B or kinematics of the state, not new dynamics.
+        outputs = [o.variable for o in md.outputs if o.variable.initial != "calculated"]
+        self.output_names = [v.name for v in outputs]
+        self.output_vrs = [v.valueReference for v in outputs]
         try:
             self.input_vrs = [self.variables[n].valueReference for n in INPUT_NAMES]
         except KeyError as missing:
@@ -806,7 +810,10 @@ def write_report(lins: Mapping[str, Linearization], path: Path, image: Path,
         "moves along the yaw orbit, so the linear model that is time-invariant is the one in "
         "the frame turning with the trim, A − ψ̇ Ω (Ω on the quaternion block); its "
         "eigenvalues are the stability exponents of the turn. For straight motion and hover "
-        "ψ̇ = 0 and it is A.",
+        "ψ̇ = 0 and it is A. The inputs are the voltages and the current, the outputs those "
+        "of the states (x … T3); the force ports and the calculated outputs (accelerations, "
+        "attachment point) are left out: their rows and columns are rows of A and B or "
+        "kinematics of the state.",
         "- **Reduced model** (12 states φ, θ, ψ, u, v, w, p, q, r, T1, T2, T3): positions "
         "dropped (their columns of A are zero), the quaternion replaced by Euler angles through "
         "the FMU's own output map C_E = ∂(φ, θ, ψ)/∂q (zero along q, since no output depends on "
