@@ -367,6 +367,60 @@ def run(mission: Mission, ssp: str, backend: str = "fmpy", progress: bool = Fals
                                 progress=progress, **kwargs)
 
 
+# --------------------------------------------------------------------------
+# Sensors and navigation in the loop (issue 13)
+# --------------------------------------------------------------------------
+
+#: The estimated states the navigation FMU gives the controller (the plant's output names).
+NAV_STATES = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
+
+
+def sensor_start_values(mission: Mission, seed: int = 1) -> dict[str, dict[str, Any]]:
+    """Start values for ``dist/rov_closed_loop_sensors.ssp``: the mission's, the navigation
+    filter started at the launch pose the mission gives the plant (a vehicle is launched
+    from a known point), and the sensors' noise seed."""
+    values = mission.start_values()
+    p = mission.plant
+    values["nav"] = {"x0": p.get("x", 0.0), "y0": p.get("y", 0.0), "z0": p.get("z", 0.0),
+                     "psi0": p.get("psi", 0.0)}
+    values["sensors"] = {"seed": seed}
+    return values
+
+
+def run_with_sensors(mission: Mission, ssp: str, backend: str = "fmpy", seed: int = 1,
+                     progress: bool = False) -> pd.DataFrame:
+    """Fly a mission through the sensors-in-the-loop system (plant -> sensors -> navigation
+    -> controller). The table has the true state under the plant's names (``x`` ...), so
+    :meth:`Mission.evaluate` measures what the vehicle really did, and the estimates as
+    ``nav_x`` ...; the sensor readings keep their own names."""
+    from amc_rov import closed_loop
+
+    table = closed_loop.simulate(ssp, backend=backend, start_values=sensor_start_values(mission, seed),
+                                 stop_time=mission.stop_time, step_size=mission.step_size,
+                                 progress=progress)
+    rename = {}
+    for n in NAV_STATES:
+        rename[f"plant.{n}"] = n
+        rename[f"nav.{n}"] = f"nav_{n}"
+    return table.rename(columns=rename)
+
+
+def navigation_errors(table: pd.DataFrame) -> dict[str, float]:
+    """RMS and largest |estimate - truth| over the mission of the horizontal position error
+    (m), depth, heading (wrapped, deg), surge speed and yaw rate."""
+    e = {n: table[f"nav_{n}"].to_numpy() - table[n].to_numpy() for n in NAV_STATES}
+    e["psi"] = np.degrees(wrap_angle(e["psi"]))
+    horizontal = np.hypot(e["x"], e["y"])
+    out = {"position error rms [m]": rms(horizontal),
+           "position error max [m]": float(np.max(horizontal))}
+    for n, label in [("z", "depth error"), ("psi", "heading error"), ("u", "surge speed error"),
+                     ("r", "yaw rate error")]:
+        unit = {"z": "m", "psi": "deg", "u": "m/s", "r": "rad/s"}[n]
+        out[f"{label} rms [{unit}]"] = rms(e[n])
+        out[f"{label} max [{unit}]"] = float(np.max(np.abs(e[n])))
+    return out
+
+
 def format_metrics(rows: Mapping[str, Mapping[str, float]]) -> str:
     """A plain-text table: one block per mission, metric name and value."""
     lines = []
@@ -378,7 +432,8 @@ def format_metrics(rows: Mapping[str, Mapping[str, float]]) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["Mission", "MISSIONS", "run", "settling_time", "overshoot", "steady_state_error",
+__all__ = ["Mission", "MISSIONS", "run", "run_with_sensors", "sensor_start_values",
+           "navigation_errors", "NAV_STATES", "settling_time", "overshoot", "steady_state_error",
            "max_abs_error_after", "distance_to_path", "waypoints_reached", "mission_time", "energy",
            "effort", "energy_and_effort", "wrap_angle", "rms", "waypoint_string", "format_metrics",
            "ACCEPTANCE_RADIUS", "ENERGY_DOC", "EFFORT_DOC"]
