@@ -172,3 +172,26 @@ ARM_COMPAT := dist/aarch64-linux64
 fmu-aarch64-linux64: fmu
 	$(XTASK) package --aarch64-in-linux64 --lib aarch64-linux=target/ship/aarch64-linux/libamc_rov_iv.so --lib win64=target/ship/x86_64-windows/amc_rov_iv.dll --out $(ARM_COMPAT)/amc_rov_iv.fmu
 	$(XTASK) package --aarch64-in-linux64 --lib aarch64-linux=target/ship/aarch64-linux/libamc_rov_pid.so --lib win64=target/ship/x86_64-windows/amc_rov_pid.dll --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --out $(ARM_COMPAT)/amc_rov_pid.fmu
+
+# --- Tether FMU (issue 14; docs/tether.md) ---
+# The lumped-mass tether (crate tether/, amc_rov_tether) with its three
+# platform binaries; check-memory valgrinds its C API too
+# (tools/check_memory.sh, section "Tether FMU"); it has no resources/
+# (tether/resources does not exist). tether-cost: the cost of
+# one communication step of the FMU next to MoorDyn's for the same line.
+TETHER_FMU := dist/amc_rov_tether.fmu
+TETHER_SO  := target/release/libamc_rov_tether.so
+.PHONY: tether-cost
+
+$(TETHER_SO): FORCE
+	cargo build --release -p amc_rov_tether --lib
+
+$(TETHER_FMU): $(TETHER_SO) FORCE
+	libs="$$(bash tools/cross/ship.sh amc_rov_tether)" && $(XTASK) package $$libs --model-description tether/modelDescription/modelDescription.xml --resources tether/resources --out $(TETHER_FMU)
+
+fmu: $(TETHER_FMU)
+
+check-memory: $(TETHER_SO)
+
+tether-cost: $(TETHER_FMU) $(VENV)/.installed
+	$(PY) tools/tether_cost.py --fmu $(TETHER_FMU)
