@@ -8,8 +8,9 @@
 use amc_rov_tether::fmu::TetherFmu;
 use amc_rov_tether::line::{Ends, Line, LineProperties};
 use amc_rov_tether::variables::vr;
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion};
 use fmi_export::Model;
+use std::hint::black_box;
 
 const H: f64 = 0.02;
 

@@ -98,9 +98,17 @@ fn after_initialization_the_outputs_are_the_initial_shapes() {
     let fmu = Fmu::new("shape");
     fmu.initialize();
     // The default line: 20 segments between (0, 0, 0) and (12, 0, 8).
-    let first = [value(&fmu, "node_0_n"), value(&fmu, "node_0_e"), value(&fmu, "node_0_d")];
+    let first = [
+        value(&fmu, "node_0_n"),
+        value(&fmu, "node_0_e"),
+        value(&fmu, "node_0_d"),
+    ];
     assert_eq!(first, [0.0, 0.0, 0.0]);
-    let last = [value(&fmu, "node_20_n"), value(&fmu, "node_20_e"), value(&fmu, "node_20_d")];
+    let last = [
+        value(&fmu, "node_20_n"),
+        value(&fmu, "node_20_e"),
+        value(&fmu, "node_20_d"),
+    ];
     assert_eq!(last, [12.0, 0.0, 8.0]);
     // Nodes past `segments` report the vehicle end.
     for i in 21..=50 {
@@ -114,8 +122,14 @@ fn after_initialization_the_outputs_are_the_initial_shapes() {
     // Every segment starts at its unstretched 1 m (the slack initial shape).
     let mut stretched = 0.0;
     for i in 0..20 {
-        let a: Vec<f64> = ["n", "e", "d"].iter().map(|x| value(&fmu, &format!("node_{i}_{x}"))).collect();
-        let b: Vec<f64> = ["n", "e", "d"].iter().map(|x| value(&fmu, &format!("node_{}_{x}", i + 1))).collect();
+        let a: Vec<f64> = ["n", "e", "d"]
+            .iter()
+            .map(|x| value(&fmu, &format!("node_{i}_{x}")))
+            .collect();
+        let b: Vec<f64> = ["n", "e", "d"]
+            .iter()
+            .map(|x| value(&fmu, &format!("node_{}_{x}", i + 1)))
+            .collect();
         let l = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
         assert!((l - 1.0).abs() < 1e-9, "segment {i}: {l} m");
         stretched += l;
@@ -139,7 +153,14 @@ fn causality_and_variability_are_enforced_after_initialization() {
             _ => fmu.set_int(v.vr, v.start.unwrap_or(0.0) as i32),
         };
         let settable = v.causality == "input";
-        assert_eq!(status == OK, settable, "{} ({}, {})", v.name, v.causality, v.variability);
+        assert_eq!(
+            status == OK,
+            settable,
+            "{} ({}, {})",
+            v.name,
+            v.causality,
+            v.variability
+        );
         if !settable {
             assert_error(&fmu, &[&v.name]);
         }
@@ -176,7 +197,11 @@ fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged
     fmu.initialize();
     assert_eq!(fmu.set(&[vr("current_n"), 9999], &[0.5, 1.0]), ERROR);
     assert_error(&fmu, &["fmi2SetReal", "9999"]);
-    assert_eq!(value(&fmu, "current_n"), 0.0, "a refused call set current_n");
+    assert_eq!(
+        value(&fmu, "current_n"),
+        0.0,
+        "a refused call set current_n"
+    );
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         assert_eq!(fmu.set(&[vr("att_n")], &[bad]), ERROR);
     }
@@ -191,14 +216,18 @@ fn bad_parameters_are_refused_at_initialization_naming_the_parameter() {
         ("EA", -5.0, "EA = -5 must be positive"),
         ("length", 0.0, "length = 0 must be positive"),
         ("diameter", -0.01, "diameter = -0.01 must be positive"),
-        ("mass_per_length", 0.0, "mass_per_length = 0 must be positive"),
+        (
+            "mass_per_length",
+            0.0,
+            "mass_per_length = 0 must be positive",
+        ),
         ("Cdn", -1.0, "Cdn = -1 must be non-negative"),
         ("Can", -0.5, "Can = -0.5 must be non-negative"),
         ("rho", -1000.0, "rho = -1000 must be non-negative"),
     ];
     for (name, bad, message) in reals {
         let fmu = Fmu::new("bad");
-        let good = value(&fmu, name);
+        let good = start(name);
         assert_eq!(fmu.set(&[vr(name)], &[bad]), OK);
         assert_eq!(fmu.setup(0.0, None), OK);
         assert_eq!(fmu.enter(), OK);
@@ -213,7 +242,11 @@ fn bad_parameters_are_refused_at_initialization_naming_the_parameter() {
         ("segments", 0, "segments = 0 must be between 1 and 50"),
         ("segments", -3, "segments = -3 must be between 1 and 50"),
         ("segments", 51, "segments = 51 must be between 1 and 50"),
-        ("seabed_contact", 2, "seabed_contact = 2 must be 0 (off) or 1 (on)"),
+        (
+            "seabed_contact",
+            2,
+            "seabed_contact = 2 must be 0 (off) or 1 (on)",
+        ),
     ];
     for (name, bad, message) in integers {
         let fmu = Fmu::new("bad");
@@ -299,13 +332,21 @@ fn fmu_states_reproduce_the_run_also_serialized_into_another_instance() {
     let first = run(&a, t);
     assert!(first.iter().any(|&b| f64::from_bits(b) != 0.0));
     assert_eq!(a.set_state(state), OK);
-    assert_eq!(run(&a, t), first, "fmi2SetFMUstate did not reproduce the run");
+    assert_eq!(
+        run(&a, t),
+        first,
+        "fmi2SetFMUstate did not reproduce the run"
+    );
     let b = Fmu::new("b");
     let mut restored = null_mut();
     assert_eq!(b.deserialize(&bytes, &mut restored), OK);
     assert_eq!(b.set_state(restored), OK);
     assert_eq!(value(&b, "current_e"), 0.3);
-    assert_eq!(run(&b, t), first, "the serialized state did not reproduce the run");
+    assert_eq!(
+        run(&b, t),
+        first,
+        "the serialized state did not reproduce the run"
+    );
     assert_eq!(b.free_state(&mut restored), OK);
     assert_eq!(a.free_state(&mut state), OK);
 }
@@ -321,7 +362,11 @@ fn corrupt_or_truncated_fmu_states_are_refused() {
     let before = value(&fmu, "F_ext_n");
     for cut in [0, 8, good.len() / 2, good.len() - 1] {
         let mut slot = null_mut();
-        assert_eq!(fmu.deserialize(&good[..cut], &mut slot), ERROR, "cut at {cut}");
+        assert_eq!(
+            fmu.deserialize(&good[..cut], &mut slot),
+            ERROR,
+            "cut at {cut}"
+        );
     }
     let mut longer = good.clone();
     longer.push(0);
@@ -378,8 +423,14 @@ fn a_long_random_call_sequence_never_takes_the_host_down() {
             }
         }
     }
-    assert!(statuses[OK as usize] > 500, "too few successful calls: {statuses:?}");
-    assert!(statuses[ERROR as usize] > 50, "too few refusals exercised: {statuses:?}");
+    assert!(
+        statuses[OK as usize] > 500,
+        "too few successful calls: {statuses:?}"
+    );
+    assert!(
+        statuses[ERROR as usize] > 50,
+        "too few refusals exercised: {statuses:?}"
+    );
 }
 
 #[test]

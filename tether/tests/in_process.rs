@@ -33,12 +33,15 @@ fn stepping_reading_every_output_and_restoring_a_state_do_not_allocate() {
     let c = unsafe { fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), null(), &*callbacks, 0, 0) };
     assert!(!c.is_null());
     let segments = 50;
-    let inputs = [
-        vr::att_n,
-        vr::att_vn,
-        vr::current_e,
+    let inputs = [vr::att_n, vr::att_vn, vr::current_e];
+    let mut outputs = vec![
+        vr::F_ext_n,
+        vr::F_ext_e,
+        vr::F_ext_d,
+        vr::tension_top,
+        vr::tension_vehicle,
+        vr::stretched_length,
     ];
-    let mut outputs = vec![vr::F_ext_n, vr::F_ext_e, vr::F_ext_d, vr::tension_top, vr::tension_vehicle, vr::stretched_length];
     outputs.extend(vr::node_0_n..=vr::node_50_d);
     let mut values = vec![0.0; outputs.len()];
     let mut state = null_mut();
@@ -57,9 +60,15 @@ fn stepping_reading_every_output_and_restoring_a_state_do_not_allocate() {
         let u = [12.0 + 0.5 * (0.6 * t).sin(), 0.3 * (0.6 * t).cos(), 0.2];
         // SAFETY: as above.
         unsafe {
-            assert_eq!(fmi2SetReal(c, inputs.as_ptr(), inputs.len(), u.as_ptr()), OK);
+            assert_eq!(
+                fmi2SetReal(c, inputs.as_ptr(), inputs.len(), u.as_ptr()),
+                OK
+            );
             assert_eq!(fmi2DoStep(c, t, 0.02, 1), OK);
-            assert_eq!(fmi2GetReal(c, outputs.as_ptr(), outputs.len(), values.as_mut_ptr()), OK);
+            assert_eq!(
+                fmi2GetReal(c, outputs.as_ptr(), outputs.len(), values.as_mut_ptr()),
+                OK
+            );
             assert_eq!(fmi2GetInteger(c, &vr::substeps, 1, &mut substeps), OK);
             if k % 100 == 99 {
                 assert_eq!(fmi2GetFMUstate(c, &mut state), OK);
@@ -68,7 +77,10 @@ fn stepping_reading_every_output_and_restoring_a_state_do_not_allocate() {
         }
     }
     let made = allocations() - before;
-    assert_eq!(made, 0, "{made} heap allocations in 500 steps of the hot path");
+    assert_eq!(
+        made, 0,
+        "{made} heap allocations in 500 steps of the hot path"
+    );
     // The steps ran: finite forces, the current (east) pushes the vehicle
     // end east, the substeps are those of a 50-segment line (0.4 m).
     assert!(values.iter().all(|v| v.is_finite()), "{values:?}");
