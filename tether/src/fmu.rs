@@ -17,7 +17,7 @@ use std::path::Path;
 
 pub use crate::variables::{GUID, MODEL_IDENTIFIER};
 
-/// The inputs, in the order of [`TetherFmu::inputs`]: vehicle end position
+/// The inputs, in the order the FMU stores them: vehicle end position
 /// and velocity, top end position and velocity, current.
 pub const INPUTS: [u32; 15] = [
     vr::att_n,
@@ -37,7 +37,7 @@ pub const INPUTS: [u32; 15] = [
     vr::current_d,
 ];
 
-/// The Real parameters, in the order of [`TetherFmu::parameters`].
+/// The Real parameters, in the order the FMU stores them.
 pub const PARAMETERS: [u32; 14] = [
     vr::length,
     vr::diameter,

@@ -4,7 +4,7 @@
 //! tether-management system) and the AMC ROV-IV, exported as an FMI 2.0
 //! Co-Simulation FMU next to the plant `amc_rov_iv`:
 //!
-//! - [`line`]: the physics, free of FMI types: MoorDyn's lumped-mass line
+//! - [`mod@line`]: the physics, free of FMI types: MoorDyn's lumped-mass line
 //!   model (axial elasticity without compression, internal damping, wet
 //!   weight, added mass, Morison drag in a uniform current, optional seabed
 //!   contact), integrated with symplectic Euler in substeps sized from the
