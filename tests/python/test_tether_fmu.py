@@ -1,0 +1,160 @@
+"""The tether FMU dist/amc_rov_tether.fmu as an importer sees it through fmpy:
+fmpy's validator finds no problem (the library function and the ``fmpy
+validate`` command), the archive carries the three platforms, the model
+description declares the binding interface (names of the plant's ports),
+``simulate_fmu`` runs the default experiment, and bad parameters are
+refused with a message naming the parameter.
+
+Run:  .venv/bin/python -m pytest -q tests/python/test_tether_fmu.py
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+FMU = REPO / "dist" / "amc_rov_tether.fmu"
+PLANT_MD = REPO / "modelDescription" / "modelDescription.xml"
+
+
+@pytest.fixture(scope="module")
+def fmu() -> Path:
+    if not FMU.exists():
+        pytest.fail(f"{FMU} is missing: run `make fmu` first")
+    return FMU
+
+
+@pytest.fixture(scope="module")
+def md(fmu):
+    from fmpy import read_model_description
+
+    return read_model_description(str(fmu))
+
+
+def test_fmpy_validation_finds_no_problem(fmu):
+    from fmpy.validation import validate_fmu
+
+    problems = validate_fmu(str(fmu))
+    assert problems == [], problems
+
+
+def test_fmpy_validate_command_finds_no_problem(fmu):
+    result = subprocess.run([sys.executable, "-m", "fmpy", "validate", str(fmu)],
+                            capture_output=True, text=True, check=False)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "No problems found." in result.stdout, result.stdout
+
+
+def test_the_archive_carries_three_platforms_and_no_resources(fmu):
+    names = zipfile.ZipFile(fmu).namelist()
+    for lib in ("binaries/linux64/amc_rov_tether.so", "binaries/win64/amc_rov_tether.dll",
+                "binaries/aarch64-linux/amc_rov_tether.so"):
+        assert lib in names, names
+    assert not any(n.startswith("resources/") for n in names), names
+
+
+def test_the_interface_uses_the_plants_port_names(md):
+    from fmpy import read_model_description
+
+    variables = {v.name: v for v in md.modelVariables}
+    for axis in "ned":
+        for name in (f"att_{axis}", f"att_v{axis}", f"top_{axis}", f"top_v{axis}", f"current_{axis}"):
+            assert variables[name].causality == "input", name
+        for name in (f"F_ext_{axis}", f"F_top_{axis}"):
+            assert variables[name].causality == "output", name
+        for i in range(51):
+            assert variables[f"node_{i}_{axis}"].causality == "output"
+    for name in ("tension_top", "tension_vehicle", "payout_length", "stretched_length", "substeps"):
+        assert variables[name].causality == "output", name
+    for name in ("length", "diameter", "mass_per_length", "EA", "damping", "Cdn", "Cdt", "Can",
+                 "Cat", "rho", "g", "seabed_depth", "seabed_stiffness", "seabed_damping",
+                 "segments", "seabed_contact"):
+        assert variables[name].causality == "parameter", name
+        assert variables[name].variability == "fixed", name
+    assert variables["segments"].type == "Integer"
+    # The plant's current inputs have the same names (one current drives both).
+    plant = {v.name: v for v in read_model_description(str(PLANT_MD)).modelVariables}
+    for axis in "ned":
+        assert plant[f"current_{axis}"].causality == "input"
+    # Outputs depend on the inputs only through a step: no algebraic loop.
+    assert all(not u.dependencies for u in md.outputs)
+
+
+def test_simulate_fmu_runs_the_default_experiment(fmu):
+    from fmpy import simulate_fmu
+
+    result = simulate_fmu(str(fmu), stop_time=20.0, output_interval=0.02,
+                          output=["F_ext_n", "F_ext_d", "tension_vehicle", "node_10_d",
+                                  "stretched_length", "payout_length"])
+    assert np.isfinite(result["F_ext_n"]).all()
+    # The default tether (0.048 kg/m, 7.6 mm: 0.0255 N/m wet in fresh
+    # water) hangs slack between (0, 0, 0) and (12, 0, 8): the vehicle is
+    # pulled towards the top (north force < 0) and the line barely stretches.
+    assert result["F_ext_n"][-1] < 0.0
+    assert abs(result["stretched_length"][-1] - 20.0) < 0.01
+    assert result["payout_length"][-1] == 20.0
+    # Its middle node sags below the chord's midpoint (4 m deep).
+    assert result["node_10_d"][-1] > 4.0
+
+
+def logged_slave(md, unzipdir, messages):
+    """An fmpy FMU2Slave whose FMU log messages are appended to ``messages``."""
+    from ctypes import byref
+
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+    def log(env, instance, status, category, message):
+        messages.append((message or b"").decode(errors="replace"))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(log)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    try:
+        from fmpy.logging import addLoggerProxy
+        addLoggerProxy(byref(callbacks))
+    except Exception:
+        pass
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bad")
+    slave.instantiate(callbacks=callbacks, loggingOn=False)
+    slave._keep = (callbacks, log)
+    return slave
+
+
+@pytest.mark.parametrize("name,value,message", [
+    ("EA", 0.0, "EA = 0 must be positive"),
+    ("length", -1.0, "length = -1 must be positive"),
+    ("diameter", 0.0, "diameter = 0 must be positive"),
+    ("segments", 0, "segments = 0 must be between 1 and 50"),
+    ("segments", 51, "segments = 51 must be between 1 and 50"),
+])
+def test_bad_parameters_are_refused_naming_the_parameter(fmu, md, name, value, message):
+    from fmpy import extract
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import fmi2Error
+
+    messages: list[str] = []
+    slave = logged_slave(md, extract(str(fmu)), messages)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    try:
+        if isinstance(value, int):
+            slave.setInteger([vr[name]], [value])
+        else:
+            slave.setReal([vr[name]], [value])
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        with pytest.raises(FMICallException) as info:
+            slave.exitInitializationMode()
+        assert info.value.status == fmi2Error
+        assert any(message in m for m in messages), messages
+    finally:
+        slave.freeInstance()
