@@ -190,3 +190,37 @@ if [ "$fmi3_status" -ne 0 ]; then
     exit 1
 fi
 echo "check_memory: FMI 3.0 OK in $(( fmi3_ms / 1000 )) s under valgrind"
+
+# --- Tether FMU (issue 14; docs/tether.md) ---
+# The tether FMU (amc_rov_tether): its C-API tests (tether/tests/c_api.rs:
+# every call through the dlopen'ed libamc_rov_tether.so, FMU states got,
+# restored, serialized and deserialized across instances, corrupt and
+# truncated states, bad parameters, 3 000 random calls) under the same
+# valgrind options; the seabed test is skipped here (physics, 3 000 steps:
+# minutes under valgrind, no further calls of the API).
+tether_bin="$(cargo test --release -p amc_rov_tether --test c_api --no-run --message-format=json 2>/dev/null |
+    python3 -c 'import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if (m.get("reason") == "compiler-artifact" and m["target"]["name"] == "c_api"
+            and "amc_rov_tether" in m["package_id"] and m.get("executable")):
+        print(m["executable"])')"
+if [ ! -x "$tether_bin" ]; then
+    echo "check_memory: could not build tether/tests/c_api.rs" >&2
+    exit 1
+fi
+tether_log="$out_dir/memory_tether_valgrind.log"
+echo "check_memory: valgrind, the tether's C-API tests"
+t0=$(now_ms)
+tether_status=0
+"${vg[@]}" --log-file="$tether_log" "$tether_bin" --test-threads=1 -q --skip the_seabed_holds \
+    >"$out_dir/memory_tether.out" 2>&1 || tether_status=$?
+tether_ms=$(( $(now_ms) - t0 ))
+sed -n 's/^==[0-9]*== *//; /definitely lost:\|indirectly lost:\|possibly lost:\|ERROR SUMMARY\|All heap blocks were freed/p' \
+    "$tether_log" | sed 's/^/  /'
+if [ "$tether_status" -ne 0 ]; then
+    cat "$out_dir/memory_tether.out"
+    echo "check_memory: tether FAILED (status $tether_status; see $tether_log)"
+    exit 1
+fi
+echo "check_memory: tether OK in $(( tether_ms / 1000 )) s under valgrind"

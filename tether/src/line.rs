@@ -352,6 +352,8 @@ pub struct Line {
     force: [Vec3; MAX_NODES],
     /// Segment tensions of the last evaluation \[N\].
     tension: [f64; MAX_SEGMENTS],
+    /// Node tangents of the last evaluation (eq. 6).
+    tangents: [Vec3; MAX_NODES],
     /// Substeps of the last [`Line::advance_stable`].
     substeps: usize,
 }
@@ -392,6 +394,7 @@ impl Line {
             v: [[0.0; 3]; MAX_NODES],
             force: [[0.0; 3]; MAX_NODES],
             tension: [0.0; MAX_SEGMENTS],
+            tangents: [[0.0; 3]; MAX_NODES],
             substeps: 0,
         };
         if span >= props.length {
@@ -624,6 +627,7 @@ impl Line {
                 p.g,
             );
             let q = self.tangent(i);
+            self.tangents[i] = q;
             let flow = sub(current, self.v[i]);
             let along = scale(q, dot(flow, q));
             let normal = sub(flow, along);
@@ -675,7 +679,7 @@ impl Line {
         for k in 1..=substeps.max(1) {
             self.evaluate(current);
             for i in 1..n {
-                let q = self.tangent(i);
+                let q = self.tangents[i];
                 let a = node_acceleration(mass, volume, p.rho, p.can, p.cat, q, self.force[i]);
                 self.v[i] = add(self.v[i], scale(a, dt));
                 self.r[i] = add(self.r[i], scale(self.v[i], dt));
@@ -759,6 +763,7 @@ impl Line {
             v: *velocities,
             force: [[0.0; 3]; MAX_NODES],
             tension: [0.0; MAX_SEGMENTS],
+            tangents: [[0.0; 3]; MAX_NODES],
             substeps,
         };
         line.evaluate(current);
