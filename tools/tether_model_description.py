@@ -50,8 +50,8 @@ def outputs():
 REAL_PARAMETERS = [
     ("length", 201, "Unstretched (deployed) length L", "m", 20.0),
     ("diameter", 202, "Outer diameter d (drag, added mass and displaced volume); Fathom ROV tether 7.6 mm", "m", 0.0076),
-    ("mass_per_length", 203, "Mass per unit length in air (typical figure for a near-neutral 7.6 mm tether: neutral in fresh water is 0.0454 kg/m)", "kg/m", 0.048),
-    ("EA", 204, "Axial stiffness (typical figure for an aramid strength member; not a datasheet value)", "N", 5.0e4),
+    ("mass_per_length", 203, "Mass per unit length in air (Fathom ROV tether R2 datasheet: 0.043 kg/m; with d = 7.6 mm slightly buoyant in fresh water, -0.023 N/m)", "kg/m", 0.043),
+    ("EA", 204, "Axial stiffness (estimate: the Fathom tether's 350 lbf breaking strength over a typical aramid elongation at break of 3 %; not a datasheet value)", "N", 5.0e4),
     ("damping", 205, "Internal axial damping, MoorDyn's BA convention: BA [N.s] when >= 0, or -zeta (damping ratio of a segment's axial mode) when < 0", "N.s", -0.8),
     ("Cdn", 206, "Normal drag coefficient (on d)", "1", 1.2),
     ("Cdt", 207, "Tangential drag coefficient (on pi d, as MoorDyn)", "1", 0.008),

@@ -42,7 +42,7 @@ class TetherLine:
 
     length: float = 20.0
     diameter: float = 0.0076
-    mass_per_length: float = 0.048
+    mass_per_length: float = 0.043
     EA: float = 5.0e4
     damping: float = -0.8  # MoorDyn's BA convention (negative: -zeta)
     Cdn: float = 1.2

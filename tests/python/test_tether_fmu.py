@@ -93,14 +93,15 @@ def test_simulate_fmu_runs_the_default_experiment(fmu):
                           output=["F_ext_n", "F_ext_d", "tension_vehicle", "node_10_d",
                                   "stretched_length", "payout_length"])
     assert np.isfinite(result["F_ext_n"]).all()
-    # The default tether (0.048 kg/m, 7.6 mm: 0.0255 N/m wet in fresh
-    # water) hangs slack between (0, 0, 0) and (12, 0, 8): the vehicle is
-    # pulled towards the top (north force < 0) and the line barely stretches.
+    # The default tether (0.043 kg/m, 7.6 mm: -0.023 N/m wet in fresh
+    # water, slightly buoyant) hangs slack between (0, 0, 0) and (12, 0, 8):
+    # the vehicle is pulled towards the top (north force < 0) and the line
+    # barely stretches.
     assert result["F_ext_n"][-1] < 0.0
     assert abs(result["stretched_length"][-1] - 20.0) < 0.01
     assert result["payout_length"][-1] == 20.0
-    # Its middle node sags below the chord's midpoint (4 m deep).
-    assert result["node_10_d"][-1] > 4.0
+    # Buoyant, its middle node floats above the chord's midpoint (4 m deep).
+    assert result["node_10_d"][-1] < 4.0
 
 
 def logged_slave(md, unzipdir, messages):

@@ -136,15 +136,16 @@ def test_the_force_on_a_surging_vehicle_follows_moordyn(fmu_path, tmp_path):
     })
     # The motion matters: the force on the vehicle swings by several N.
     assert swing > 2.0, f"the surge moved the force by only {swing} N"
-    # Bound = measured + margin: 0.036 N RMS, 0.96 % of MoorDyn's RMS force
-    # (3.78 N) when written, bound 1.5 %; the differences come from the
+    # Bound = measured + margin: 0.030 N RMS, 0.83 % of MoorDyn's RMS force
+    # (3.59 N) when written, bound 1.2 %; the differences come from the
     # no-compression clamp of the damping (MoorDyn lets the damping of a
     # slack segment push) and the integrators (symplectic Euler at the
     # stability-sized substep vs MoorDyn's RK2 at dtM = 1e-4 s).
-    assert rms < 0.015 * scale, f"RMS difference {rms:.4f} N = {rms / scale:.2%} of {scale:.3f} N"
-    # The largest difference at any instant (near the force peak at full
-    # surge): 0.235 N = 6.2 % of the RMS force when written, bound 9 %.
-    assert peak < 0.09 * scale, f"peak difference {peak:.4f} N = {peak / scale:.2%} of {scale:.3f} N"
-    # The shapes agree too: every node within 4 cm of MoorDyn's at every
-    # instant (measured 2.4 cm).
-    assert node_error < 0.04, f"a node is {node_error:.3f} m from MoorDyn's"
+    assert rms < 0.012 * scale, f"RMS difference {rms:.4f} N = {rms / scale:.2%} of {scale:.3f} N"
+    # The largest difference at any instant: 0.073 N = 2.0 % of the RMS
+    # force when written, bound 3.5 %.
+    assert peak < 0.035 * scale, f"peak difference {peak:.4f} N = {peak / scale:.2%} of {scale:.3f} N"
+    # The shapes agree too: every node within 12 cm of MoorDyn's at every
+    # instant (measured 7.9 cm, 0.4 % of the length: the nearly neutral
+    # line's shape is held by small forces, -0.023 N/m of wet weight).
+    assert node_error < 0.12, f"a node is {node_error:.3f} m from MoorDyn's"

@@ -603,10 +603,10 @@
     <ScalarVariable name="diameter" valueReference="202" description="Outer diameter d (drag, added mass and displaced volume); Fathom ROV tether 7.6 mm" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.0076"/>
     </ScalarVariable>
-    <ScalarVariable name="mass_per_length" valueReference="203" description="Mass per unit length in air (typical figure for a near-neutral 7.6 mm tether: neutral in fresh water is 0.0454 kg/m)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/m" start="0.048"/>
+    <ScalarVariable name="mass_per_length" valueReference="203" description="Mass per unit length in air (Fathom ROV tether R2 datasheet: 0.043 kg/m; with d = 7.6 mm slightly buoyant in fresh water, -0.023 N/m)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m" start="0.043"/>
     </ScalarVariable>
-    <ScalarVariable name="EA" valueReference="204" description="Axial stiffness (typical figure for an aramid strength member; not a datasheet value)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="EA" valueReference="204" description="Axial stiffness (estimate: the Fathom tether's 350 lbf breaking strength over a typical aramid elongation at break of 3 %; not a datasheet value)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="50000.0"/>
     </ScalarVariable>
     <ScalarVariable name="damping" valueReference="205" description="Internal axial damping, MoorDyn's BA convention: BA [N.s] when &gt;= 0, or -zeta (damping ratio of a segment's axial mode) when &lt; 0" causality="parameter" variability="fixed" initial="exact">

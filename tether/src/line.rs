@@ -107,14 +107,15 @@ pub struct LineProperties {
 }
 
 impl Default for LineProperties {
-    /// A small-ROV tether like the Blue Robotics Fathom ROV tether (7.6 mm,
-    /// near neutral in fresh water), 20 m, in fresh water; see
-    /// `docs/tether.md` for the sources and which values are typical figures.
+    /// The Blue Robotics Fathom ROV tether (R2 datasheet: 7.6 mm, 0.043 kg/m,
+    /// "neutrally buoyant"; with these two figures slightly buoyant in fresh
+    /// water, −0.023 N/m), 20 m, in fresh water; EA, the coefficients and the
+    /// damping are typical figures, see `docs/tether.md`.
     fn default() -> Self {
         LineProperties {
             length: 20.0,
             diameter: 0.0076,
-            mass_per_length: 0.048,
+            mass_per_length: 0.043,
             ea: 5.0e4,
             damping: -0.8,
             cdn: 1.2,
@@ -606,9 +607,14 @@ impl Line {
             .take(n)
         {
             let d = sub(self.r[s + 1], self.r[s]);
-            let q = unit(d);
+            let stretched = norm(d);
+            let q = if stretched > 0.0 {
+                scale(d, 1.0 / stretched)
+            } else {
+                [0.0; 3]
+            };
             let rate = dot(q, sub(self.v[s + 1], self.v[s]));
-            *t = segment_tension(p.ea, self.ba, l, norm(d), rate);
+            *t = segment_tension(p.ea, self.ba, l, stretched, rate);
             *dir = scale(q, *t);
         }
         for i in 0..=n {
