@@ -287,3 +287,58 @@ fn a_vertical_hanging_line_carries_the_wet_weight_below_each_point() {
         w * props.length
     );
 }
+
+#[test]
+fn moving_both_ends_through_still_water_is_holding_them_in_a_current() {
+    // Galilean invariance: ends moving at V through still water are ends
+    // held still in the current −V (uniform gravity, no seabed). This runs
+    // the top end's motion inputs and the current through the same physics.
+    let props = LineProperties::default();
+    let start = fixed([0.0, 0.0, 1.0], [12.0, 0.0, 9.0]);
+    let current = [0.3, -0.2, 0.05];
+    let velocity = [-0.3, 0.2, -0.05];
+    let mut still = Line::new(props, &start).unwrap();
+    let mut moving = still.clone();
+    let h = 0.02;
+    for k in 0..250 {
+        still.advance_stable(&start, current, h).unwrap();
+        let shift = k as f64 * h;
+        let moved = |p: [f64; 3]| {
+            [
+                p[0] + velocity[0] * shift,
+                p[1] + velocity[1] * shift,
+                p[2] + velocity[2] * shift,
+            ]
+        };
+        let ends = Ends {
+            top: moved(start.top),
+            top_velocity: velocity,
+            vehicle: moved(start.vehicle),
+            vehicle_velocity: velocity,
+        };
+        if k == 0 {
+            for i in 1..props.segments {
+                let p = moving.node(i).unwrap();
+                assert!(moving.set_node(i, p, velocity));
+            }
+        }
+        moving.advance_stable(&ends, [0.0; 3], h).unwrap();
+    }
+    let t = 250.0 * h;
+    let (a, b) = (still.vehicle_force(), moving.vehicle_force());
+    let scale = a.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!(scale > 0.5, "{a:?}");
+    for k in 0..3 {
+        assert!((a[k] - b[k]).abs() < 1e-6 * scale, "F_ext {a:?} vs {b:?}");
+    }
+    for i in 0..=props.segments {
+        let (p, q) = (still.node(i).unwrap(), moving.node(i).unwrap());
+        for k in 0..3 {
+            let expected = p[k] + velocity[k] * t;
+            assert!(
+                (q[k] - expected).abs() < 1e-6,
+                "node {i}: {q:?} vs {p:?} shifted"
+            );
+        }
+    }
+}
