@@ -366,8 +366,8 @@ impl Line {
     /// where the wet weight pulls it (down for a sinking line, up for a
     /// buoyant one), with every segment at its unstretched length `l`, so
     /// that the line starts without strain near its hanging shape (when
-    /// the ends coincide: a fold of depth `L/2`). Velocities: the ends' at the ends, zero elsewhere. `Err` if
-    /// the properties are invalid.
+    /// the ends coincide: a fold of depth `L/2`). Velocities: the ends' at
+    /// the ends, zero elsewhere. `Err` if the properties are invalid.
     pub fn new(props: LineProperties, ends: &Ends) -> Result<Line, String> {
         props.validate()?;
         let n = props.segments;
