@@ -139,8 +139,9 @@ def test_the_force_on_a_surging_vehicle_follows_moordyn(fmu_path, tmp_path):
     # Bound = measured + margin: 0.030 N RMS, 0.83 % of MoorDyn's RMS force
     # (3.59 N) when written, bound 1.2 %; the differences come from the
     # no-compression clamp of the damping (MoorDyn lets the damping of a
-    # slack segment push) and the integrators (symplectic Euler at the
-    # stability-sized substep vs MoorDyn's RK2 at dtM = 1e-4 s).
+    # slack segment push: without the clamp, tried by hand, 0.65 %) and the
+    # integrators (symplectic Euler at the stability-sized substep vs
+    # MoorDyn's RK2 at dtM = 1e-4 s).
     assert rms < 0.012 * scale, f"RMS difference {rms:.4f} N = {rms / scale:.2%} of {scale:.3f} N"
     # The largest difference at any instant: 0.073 N = 2.0 % of the RMS
     # force when written, bound 3.5 %.
