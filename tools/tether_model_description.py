@@ -1,0 +1,137 @@
+"""Writes tether/modelDescription/modelDescription.xml, the tether FMU's
+model description: the fixed inputs, outputs and parameters plus one
+position triple per node for the largest line (MAX_SEGMENTS in
+tether/src/line.rs). Run it after changing the interface:
+
+    python3 tools/tether_model_description.py
+"""
+from pathlib import Path
+from xml.sax.saxutils import escape
+
+MAX_SEGMENTS = 50  # tether/src/line.rs: MAX_SEGMENTS
+OUT = Path(__file__).resolve().parent.parent / "tether" / "modelDescription" / "modelDescription.xml"
+
+AXES = (("n", "North"), ("e", "East"), ("d", "Down"))
+
+
+def inputs():
+    rows = []
+    start = {"att": (12.0, 0.0, 8.0), "top": (0.0, 0.0, 0.0)}
+    for k, (n, name) in enumerate(AXES):
+        rows.append((f"att_{n}", 1 + k, f"{name} position of the vehicle end (the plant's attachment-point output att_{n}), NED", "m", start["att"][k]))
+    for k, (n, name) in enumerate(AXES):
+        rows.append((f"att_v{n}", 4 + k, f"{name} velocity of the vehicle end (plant output att_v{n}), NED", "m/s", 0.0))
+    for k, (n, name) in enumerate(AXES):
+        rows.append((f"top_{n}", 7 + k, f"{name} position of the top end (vessel, TMS or a fixed point; a fixed point at its start value by default), NED", "m", start["top"][k]))
+    for k, (n, name) in enumerate(AXES):
+        rows.append((f"top_v{n}", 10 + k, f"{name} velocity of the top end, NED (0: a fixed point)", "m/s", 0.0))
+    for k, (n, name) in enumerate(AXES):
+        rows.append((f"current_{n}", 13 + k, f"{name} component of the uniform current (same name as the plant's input), NED", "m/s", 0.0))
+    return rows
+
+
+def outputs():
+    rows = []
+    for k, (n, name) in enumerate(AXES):
+        rows.append((f"F_ext_{n}", 101 + k, f"{name} component of the force the tether exerts ON the vehicle at its end (connect to the plant's input F_ext_{n}): end segment tension + the wet weight and drag lumped at the end node", "N"))
+    for k, (n, name) in enumerate(AXES):
+        rows.append((f"F_top_{n}", 104 + k, f"{name} component of the force the tether exerts on the top end (vessel / TMS)", "N"))
+    rows.append(("tension_top", 107, "Tension of the top end segment", "N"))
+    rows.append(("tension_vehicle", 108, "Tension of the vehicle end segment", "N"))
+    rows.append(("payout_length", 109, "Deployed (unstretched) tether length: the parameter length (fixed in this version: no winch)", "m"))
+    rows.append(("stretched_length", 110, "Stretched length: the sum of the segment lengths", "m"))
+    for i in range(MAX_SEGMENTS + 1):
+        for k, (n, name) in enumerate(AXES):
+            desc = f"{name} position of node {i} (0 = top end, segments = vehicle end); nodes past segments report the vehicle end"
+            rows.append((f"node_{i}_{n}", 1000 + 3 * i + k, desc, "m"))
+    return rows
+
+
+REAL_PARAMETERS = [
+    ("length", 201, "Unstretched (deployed) length L", "m", 20.0),
+    ("diameter", 202, "Outer diameter d (drag, added mass and displaced volume); Fathom ROV tether 7.6 mm", "m", 0.0076),
+    ("mass_per_length", 203, "Mass per unit length in air (Fathom ROV tether R2 datasheet: 0.043 kg/m; with d = 7.6 mm slightly buoyant in fresh water, -0.023 N/m)", "kg/m", 0.043),
+    ("EA", 204, "Axial stiffness (estimate: the Fathom tether's 350 lbf breaking strength over a typical aramid elongation at break of 3 %; not a datasheet value)", "N", 5.0e4),
+    ("damping", 205, "Internal axial damping, MoorDyn's BA convention: BA [N.s] when >= 0, or -zeta (damping ratio of a segment's axial mode) when < 0", "N.s", -0.8),
+    ("Cdn", 206, "Normal drag coefficient (on d)", "1", 1.2),
+    ("Cdt", 207, "Tangential drag coefficient (on pi d, as MoorDyn)", "1", 0.008),
+    ("Can", 208, "Normal added-mass coefficient", "1", 1.0),
+    ("Cat", 209, "Tangential added-mass coefficient", "1", 0.0),
+    ("rho", 210, "Water density (fresh water, as the plant)", "kg/m3", 1000.0),
+    ("g", 211, "Acceleration of gravity", "m/s2", 9.81),
+    ("seabed_depth", 212, "Depth of the seabed plane (used when seabed_contact = 1), NED", "m", 100.0),
+    ("seabed_stiffness", 213, "Seabed contact stiffness per unit area (MoorDyn kb)", "Pa/m", 3.0e6),
+    ("seabed_damping", 214, "Seabed contact damping per unit area (MoorDyn cb)", "Pa.s/m", 3.0e5),
+]
+INTEGER_PARAMETERS = [
+    ("segments", 301, f"Number of segments N (1..{MAX_SEGMENTS}); nodes 0..N", 20),
+    ("seabed_contact", 302, "Seabed contact: 0 = off (default), 1 = on", 0),
+]
+UNITS = ["m", "m/s", "N", "N.s", "kg/m", "kg/m3", "m/s2", "Pa/m", "Pa.s/m"]
+BASE = {
+    "m": 'm="1"', "m/s": 'm="1" s="-1"', "N": 'kg="1" m="1" s="-2"', "N.s": 'kg="1" m="1" s="-1"',
+    "kg/m": 'kg="1" m="-1"', "kg/m3": 'kg="1" m="-3"', "m/s2": 'm="1" s="-2"',
+    "Pa/m": 'kg="1" m="-2" s="-2"', "Pa.s/m": 'kg="1" m="-2" s="-1"', "1": "", "s": 's="1"',
+}
+
+
+def main():
+    out = []
+    w = out.append
+    w('<?xml version="1.0" encoding="UTF-8"?>')
+    w("<!-- Generated by tools/tether_model_description.py. Do not edit. -->")
+    w('<fmiModelDescription\n  fmiVersion="2.0"\n  modelName="AMC ROV-IV tether (lumped-mass line)"\n'
+      '  guid="{7d2a4e90-3c1b-4f6e-9a85-2b0c6d1e4f37}"\n'
+      '  description="Lumped-mass tether between a top end (vessel, TMS or fixed point) and the AMC ROV-IV: axial elasticity without compression, internal damping, wet weight, added mass and Morison drag in a uniform current, optional seabed contact (the line model of MoorDyn); outputs the force on the vehicle"\n'
+      '  author="AMC ROV-IV FMU project"\n  version="0.1.0"\n  license="MIT"\n  generationTool="amc_rov_tether (Rust)"\n'
+      '  variableNamingConvention="flat"\n  numberOfEventIndicators="0">')
+    w('  <CoSimulation\n    modelIdentifier="amc_rov_tether"\n    needsExecutionTool="false"\n'
+      '    canHandleVariableCommunicationStepSize="true"\n    canInterpolateInputs="false"\n'
+      '    maxOutputDerivativeOrder="0"\n    canRunAsynchronuously="false"\n'
+      '    canBeInstantiatedOnlyOncePerProcess="false"\n    canNotUseMemoryManagementFunctions="true"\n'
+      '    canGetAndSetFMUstate="true"\n    canSerializeFMUstate="true"\n    providesDirectionalDerivative="false"/>')
+    w("  <UnitDefinitions>")
+    for u in sorted(UNITS):
+        w(f'    <Unit name="{u}">\n      <BaseUnit {BASE[u]}/>\n    </Unit>' if BASE[u] else f'    <Unit name="{u}">\n      <BaseUnit/>\n    </Unit>')
+    w("  </UnitDefinitions>")
+    w('  <LogCategories>\n    <Category name="logStatusWarning" description="Warnings: questionable input the FMU corrected"/>\n'
+      '    <Category name="logStatusError" description="Errors: refused calls and invalid input"/>\n'
+      '    <Category name="logStatusFatal" description="Fatal: internal faults"/>\n'
+      '    <Category name="logCalls" description="Every FMI call with its arguments (debug)"/>\n  </LogCategories>')
+    w('  <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.02"/>')
+    w("  <ModelVariables>")
+    index = 0
+    output_indices = []
+
+    def var(name, vr, desc, causality, variability, body, initial=None):
+        nonlocal index
+        index += 1
+        init = f' initial="{initial}"' if initial else ""
+        w(f'    <ScalarVariable name="{name}" valueReference="{vr}" description="{escape(desc)}" causality="{causality}" variability="{variability}"{init}>')
+        w(f"      {body}")
+        w("    </ScalarVariable>")
+        return index
+
+    for name, vr, desc, unit, start in inputs():
+        var(name, vr, desc, "input", "continuous", f'<Real unit="{unit}" start="{start!r}"/>')
+    for name, vr, desc, unit in outputs():
+        output_indices.append(var(name, vr, desc, "output", "continuous", f'<Real unit="{unit}"/>'))
+    output_indices.append(var("substeps", 120, "Substeps of the last communication step (the stability limit of the explicit integrator)", "output", "discrete", "<Integer/>"))
+    for name, vr, desc, unit, start in REAL_PARAMETERS:
+        body = f'<Real unit="{unit}" start="{start!r}"/>' if unit != "1" else f'<Real start="{start!r}"/>'
+        var(name, vr, desc, "parameter", "fixed", body, "exact")
+    for name, vr, desc, start in INTEGER_PARAMETERS:
+        var(name, vr, desc, "parameter", "fixed", f'<Integer start="{start}"/>', "exact")
+    w("  </ModelVariables>")
+    w("  <ModelStructure>\n    <Outputs>")
+    for i in output_indices:
+        w(f'      <Unknown index="{i}" dependencies=""/>')
+    w("    </Outputs>\n    <InitialUnknowns>")
+    for i in output_indices:
+        w(f'      <Unknown index="{i}" dependencies=""/>')
+    w("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>")
+    OUT.write_text("\n".join(out) + "\n")
+
+
+if __name__ == "__main__":
+    main()
