@@ -421,6 +421,49 @@ def navigation_errors(table: pd.DataFrame) -> dict[str, float]:
     return out
 
 
+# --------------------------------------------------------------------------
+# On a tether (issue 14)
+# --------------------------------------------------------------------------
+
+#: The missions flown on the tether, all in a 0.2 m/s current: the survey as it is (cross
+#: current towards east) and the station keeping with the current raised to 0.2 m/s, still
+#: towards north-east.
+TETHER_MISSIONS = {
+    "survey": MISSIONS["survey"],
+    "station": Mission(
+        name="station", title="(d') station keeping at (2, 0, 1.5) in a 0.2 m/s diagonal current",
+        plant={"z": 0.0, "current_n": 0.2 / math.sqrt(2), "current_e": 0.2 / math.sqrt(2)},
+        controller={"guidance": 1, "station_keeping": 1},
+        waypoints=[(2.0, 0.0, 1.5)],
+        stop_time=120.0,
+        evaluate_fn=_station_metrics,
+        notes="as (d) with twice the current"),
+}
+
+
+def tether_start_values(mission: Mission, length: float | None = None) -> dict[str, dict[str, Any]]:
+    """Start values for ``dist/rov_closed_loop_tether.ssp``: the mission's, the same current
+    for the tether as for the plant, and optionally another tether length."""
+    values = mission.start_values()
+    tether = {f"current_{c}": mission.plant.get(f"current_{c}", 0.0) for c in "ned"}
+    if length is not None:
+        tether["length"] = length
+    values["tether"] = tether
+    return values
+
+
+def run_with_tether(mission: Mission, ssp: str, backend: str = "fmpy", length: float | None = None,
+                    progress: bool = False) -> pd.DataFrame:
+    """Fly a mission through the tethered system (plant + controller + tether); the table has
+    the plant's and controller's outputs as :func:`run` gives them, plus the tether's
+    (``F_ext_n`` ..., ``tension_top``, ``tension_vehicle``)."""
+    from amc_rov import closed_loop
+
+    return closed_loop.simulate(ssp, backend=backend, start_values=tether_start_values(mission, length),
+                                stop_time=mission.stop_time, step_size=mission.step_size,
+                                progress=progress)
+
+
 def format_metrics(rows: Mapping[str, Mapping[str, float]]) -> str:
     """A plain-text table: one block per mission, metric name and value."""
     lines = []
@@ -433,7 +476,8 @@ def format_metrics(rows: Mapping[str, Mapping[str, float]]) -> str:
 
 
 __all__ = ["Mission", "MISSIONS", "run", "run_with_sensors", "sensor_start_values",
-           "navigation_errors", "NAV_STATES", "settling_time", "overshoot", "steady_state_error",
+           "navigation_errors", "NAV_STATES", "TETHER_MISSIONS", "tether_start_values",
+           "run_with_tether", "settling_time", "overshoot", "steady_state_error",
            "max_abs_error_after", "distance_to_path", "waypoints_reached", "mission_time", "energy",
            "effort", "energy_and_effort", "wrap_angle", "rms", "waypoint_string", "format_metrics",
            "ACCEPTANCE_RADIUS", "ENERGY_DOC", "EFFORT_DOC"]
