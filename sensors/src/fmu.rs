@@ -399,7 +399,9 @@ impl Model for SensorsFmu {
                 read_sensor(&mut r, &mut suite.usbl)?;
                 s.suite = Some(suite);
             }
-            _ => return Err("the serialized state's initialization flag is neither 0 nor 1".into()),
+            _ => {
+                return Err("the serialized state's initialization flag is neither 0 nor 1".into())
+            }
         }
         if r.at != bytes.len() {
             return Err("the serialized state has trailing bytes".into());
@@ -503,7 +505,9 @@ mod tests {
             let r = PARAMETERS
                 .iter()
                 .copied()
-                .find(|&r| variables::variable(VarType::Real, r).unwrap().name == format!("{name}_period"))
+                .find(|&r| {
+                    variables::variable(VarType::Real, r).unwrap().name == format!("{name}_period")
+                })
                 .unwrap();
             assert_eq!(parameter(&c, r), Some(0.5 + i as f64));
         }

@@ -112,7 +112,10 @@ pub fn gravity_in_body(m: &Motion, g: f64) -> Vec3 {
 pub fn point_acceleration(m: &Motion, r: Vec3) -> Vec3 {
     add(
         add(m.velocity_dot, transport_acceleration(m)),
-        add(tangential_acceleration(m, r), centripetal_acceleration(m, r)),
+        add(
+            tangential_acceleration(m, r),
+            centripetal_acceleration(m, r),
+        ),
     )
 }
 

@@ -31,9 +31,21 @@ fn matmul(a: M3, b: M3) -> M3 {
 /// R = Rz(ψ) Ry(θ) Rx(φ), from the three elementary rotations (independent
 /// of the model's closed form).
 fn rotation(phi: f64, theta: f64, psi: f64) -> M3 {
-    let rx = [[1.0, 0.0, 0.0], [0.0, phi.cos(), -phi.sin()], [0.0, phi.sin(), phi.cos()]];
-    let ry = [[theta.cos(), 0.0, theta.sin()], [0.0, 1.0, 0.0], [-theta.sin(), 0.0, theta.cos()]];
-    let rz = [[psi.cos(), -psi.sin(), 0.0], [psi.sin(), psi.cos(), 0.0], [0.0, 0.0, 1.0]];
+    let rx = [
+        [1.0, 0.0, 0.0],
+        [0.0, phi.cos(), -phi.sin()],
+        [0.0, phi.sin(), phi.cos()],
+    ];
+    let ry = [
+        [theta.cos(), 0.0, theta.sin()],
+        [0.0, 1.0, 0.0],
+        [-theta.sin(), 0.0, theta.cos()],
+    ];
+    let rz = [
+        [psi.cos(), -psi.sin(), 0.0],
+        [psi.sin(), psi.cos(), 0.0],
+        [0.0, 0.0, 1.0],
+    ];
     matmul(rz, matmul(ry, rx))
 }
 
@@ -76,22 +88,42 @@ fn a_level_vehicle_at_rest_reads_minus_g_on_the_accelerometer_exactly() {
     assert_eq!(s.get("pressure_depth"), 5.0 - 0.05);
     assert_eq!(s.get3(USBL), [-0.10, 0.0, 5.0 - 0.15]);
     assert_eq!(s.get("compass_heading"), 0.0);
-    for c in ["pressure_count", "imu_count", "compass_count", "dvl_count", "usbl_count"] {
+    for c in [
+        "pressure_count",
+        "imu_count",
+        "compass_count",
+        "dvl_count",
+        "usbl_count",
+    ] {
         assert_eq!(s.get_int(c), 1, "{c}: the first sample at initialization");
     }
 }
 
 #[test]
 fn a_rolled_and_pitched_vehicle_at_rest_reads_minus_r_transpose_g() {
-    for (phi, theta, psi) in [(0.3, 0.0, 0.0), (0.0, -0.4, 0.0), (0.25, 0.5, 2.0), (-1.2, 1.0, -2.5)] {
+    for (phi, theta, psi) in [
+        (0.3, 0.0, 0.0),
+        (0.0, -0.4, 0.0),
+        (0.25, 0.5, 2.0),
+        (-1.2, 1.0, -2.5),
+    ] {
         let mut motion = [0.0; 18];
         motion[3..6].copy_from_slice(&[phi, theta, psi]);
         let s = sampled(motion, &[]);
         // −Rᵀ (0, 0, g) = g (sin θ, −cos θ sin φ, −cos θ cos φ): independent of ψ.
-        let f = [G * theta.sin(), -G * theta.cos() * phi.sin(), -G * theta.cos() * phi.cos()];
+        let f = [
+            G * theta.sin(),
+            -G * theta.cos() * phi.sin(),
+            -G * theta.cos() * phi.cos(),
+        ];
         let got = s.get3(ACCEL);
         for i in 0..3 {
-            close(got[i], f[i], ROUNDING * G, &format!("accel[{i}] at {phi} {theta} {psi}"));
+            close(
+                got[i],
+                f[i],
+                ROUNDING * G,
+                &format!("accel[{i}] at {phi} {theta} {psi}"),
+            );
         }
         // Its magnitude is g.
         let norm = got.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -117,7 +149,12 @@ fn a_spinning_vehicle_adds_the_centripetal_and_transport_terms_at_the_imu() {
     for i in 0..3 {
         let centripetal = om[i] * dot - r[i] * w2;
         let gravity = if i == 2 { -G } else { 0.0 };
-        close(got[i], transport[i] + centripetal + gravity, ROUNDING * G, &format!("accel[{i}]"));
+        close(
+            got[i],
+            transport[i] + centripetal + gravity,
+            ROUNDING * G,
+            &format!("accel[{i}]"),
+        );
     }
     // The gyros read ω exactly (no lever arm for a rate).
     assert_eq!(s.get3(GYRO), [p, q, rr]);
@@ -146,7 +183,11 @@ fn an_angular_acceleration_adds_the_tangential_term() {
     let mut motion = [0.0; 18];
     motion[12..18].copy_from_slice(&[a, b, c, pd, qd, rd]);
     let s = sampled(motion, &[("imu", r)]);
-    let tangential = [qd * r[2] - rd * r[1], rd * r[0] - pd * r[2], pd * r[1] - qd * r[0]];
+    let tangential = [
+        qd * r[2] - rd * r[1],
+        rd * r[0] - pd * r[2],
+        pd * r[1] - qd * r[0],
+    ];
     let expect = [a + tangential[0], b + tangential[1], c + tangential[2] - G];
     let got = s.get3(ACCEL);
     for i in 0..3 {
@@ -205,7 +246,12 @@ fn the_pressure_sensor_reads_the_depth_of_its_offset_point_when_pitched() {
         let s = sampled(motion, &[("pressure", r)]);
         // Pitch only: z_P = z − sin θ r_x + cos θ r_z (the bow rises when θ > 0).
         let expect = 2.0 - theta.sin() * r[0] + theta.cos() * r[2];
-        close(s.get("pressure_depth"), expect, ROUNDING * 2.0, &format!("depth at θ = {theta}"));
+        close(
+            s.get("pressure_depth"),
+            expect,
+            ROUNDING * 2.0,
+            &format!("depth at θ = {theta}"),
+        );
     }
     // Roll and pitch: the third row of R times r.
     let (phi, theta) = (0.3, 0.2);
@@ -214,12 +260,26 @@ fn the_pressure_sensor_reads_the_depth_of_its_offset_point_when_pitched() {
     let s = sampled(motion, &[("pressure", r)]);
     let expect =
         2.0 - theta.sin() * r[0] + theta.cos() * phi.sin() * r[1] + theta.cos() * phi.cos() * r[2];
-    close(s.get("pressure_depth"), expect, ROUNDING * 2.0, "depth, rolled and pitched");
+    close(
+        s.get("pressure_depth"),
+        expect,
+        ROUNDING * 2.0,
+        "depth, rolled and pitched",
+    );
 }
 
 #[test]
 fn the_compass_heading_is_wrapped_to_minus_pi_exclusive_pi_inclusive() {
-    for psi in [0.5, 3.0 * PI / 2.0, -3.0 * PI / 2.0, 7.0, -7.0, 20.0 * PI + 0.1, PI, -PI] {
+    for psi in [
+        0.5,
+        3.0 * PI / 2.0,
+        -3.0 * PI / 2.0,
+        7.0,
+        -7.0,
+        20.0 * PI + 0.1,
+        PI,
+        -PI,
+    ] {
         let mut motion = [0.0; 18];
         motion[5] = psi;
         let s = sampled(motion, &[]);
@@ -231,7 +291,11 @@ fn the_compass_heading_is_wrapped_to_minus_pi_exclusive_pi_inclusive() {
     }
     let mut motion = [0.0; 18];
     motion[5] = -PI;
-    assert_eq!(sampled(motion, &[]).get("compass_heading"), PI, "−π maps to π");
+    assert_eq!(
+        sampled(motion, &[]).get("compass_heading"),
+        PI,
+        "−π maps to π"
+    );
 }
 
 #[test]
@@ -239,8 +303,8 @@ fn with_every_error_zero_the_outputs_are_the_truth_bit_for_bit() {
     // A general motion within every range; the truth from the physics module,
     // which the tests above check against the analytic formulas.
     let motion = [
-        3.0, -2.0, 7.5, 0.2, -0.1, 1.3, 0.9, -0.2, 0.1, 0.05, -0.08, 0.3, 0.02, 0.01, -0.03,
-        0.1, -0.2, 0.05,
+        3.0, -2.0, 7.5, 0.2, -0.1, 1.3, 0.9, -0.2, 0.1, 0.05, -0.08, 0.3, 0.02, 0.01, -0.03, 0.1,
+        -0.2, 0.05,
     ];
     let mut s = sampled(motion, &[]);
     for _ in 0..60 {
@@ -257,8 +321,19 @@ fn with_every_error_zero_the_outputs_are_the_truth_bit_for_bit() {
     };
     let t = Truth::of(&m, &c);
     let expect = [
-        t.depth[0], t.imu[0], t.imu[1], t.imu[2], t.imu[3], t.imu[4], t.imu[5],
-        physics::wrap_angle(t.heading[0]), t.dvl[0], t.dvl[1], t.dvl[2], t.usbl[0], t.usbl[1],
+        t.depth[0],
+        t.imu[0],
+        t.imu[1],
+        t.imu[2],
+        t.imu[3],
+        t.imu[4],
+        t.imu[5],
+        physics::wrap_angle(t.heading[0]),
+        t.dvl[0],
+        t.dvl[1],
+        t.dvl[2],
+        t.usbl[0],
+        t.usbl[1],
         t.usbl[2],
     ];
     assert_eq!(outputs(&s), expect);
@@ -269,7 +344,11 @@ fn with_every_error_zero_the_outputs_are_the_truth_bit_for_bit() {
     let rt = transpose(rotation(0.2, -0.1, 1.3));
     let gb = apply(rt, [0.0, 0.0, G]);
     let cr = |a: [f64; 3], b: [f64; 3]| {
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
     };
     let a1 = cr(om, m.velocity);
     let a2 = cr(m.rates_dot, r);

@@ -1,6 +1,12 @@
 //! The sensor FMU in process, driven through its [`fmi_export::Model`] by
 //! variable name as an importer would (shared by the in-process tests).
-#![allow(dead_code, clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+#![allow(
+    dead_code,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    missing_docs
+)]
 
 use amc_rov_sensors::fmu::SensorsFmu;
 use fmi_export::{Model, VarType};
@@ -24,8 +30,8 @@ pub fn real_parameters() -> Vec<&'static str> {
 /// The names of the inputs, in the order of a motion vector
 /// (x y z φ θ ψ u v w p q r u̇ v̇ ẇ ṗ q̇ ṙ).
 pub const INPUTS: [&str; 18] = [
-    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "u_dot", "v_dot",
-    "w_dot", "p_dot", "q_dot", "r_dot",
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "u_dot", "v_dot", "w_dot",
+    "p_dot", "q_dot", "r_dot",
 ];
 
 /// A sensor FMU under test.
@@ -118,5 +124,9 @@ pub fn outputs(s: &Sim) -> [f64; 14] {
 
 /// `|a - b| <= tol`, with a message.
 pub fn close(a: f64, b: f64, tol: f64, what: &str) {
-    assert!((a - b).abs() <= tol, "{what}: {a} vs {b} (|diff| = {:e} > {tol:e})", (a - b).abs());
+    assert!(
+        (a - b).abs() <= tol,
+        "{what}: {a} vs {b} (|diff| = {:e} > {tol:e})",
+        (a - b).abs()
+    );
 }
