@@ -172,3 +172,31 @@ ARM_COMPAT := dist/aarch64-linux64
 fmu-aarch64-linux64: fmu
 	$(XTASK) package --aarch64-in-linux64 --lib aarch64-linux=target/ship/aarch64-linux/libamc_rov_iv.so --lib win64=target/ship/x86_64-windows/amc_rov_iv.dll --out $(ARM_COMPAT)/amc_rov_iv.fmu
 	$(XTASK) package --aarch64-in-linux64 --lib aarch64-linux=target/ship/aarch64-linux/libamc_rov_pid.so --lib win64=target/ship/x86_64-windows/amc_rov_pid.dll --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --out $(ARM_COMPAT)/amc_rov_pid.fmu
+
+# --- Sensors FMU (issue 13) ---------------------------------------------------
+# The onboard sensors (pressure depth, IMU, compass, DVL, USBL) as a
+# Co-Simulation FMU, FMI 2.0 and 3.0, three platforms like the controller.
+SENSORS_FMU  := dist/amc_rov_sensors.fmu
+SENSORS_FMU3 := dist/amc_rov_sensors_fmi3.fmu
+SENSORS_SO   := target/release/libamc_rov_sensors.so
+
+$(SENSORS_SO): FORCE
+	cargo build --release -p amc_rov_sensors --lib
+
+$(SENSORS_FMU): $(SENSORS_SO) FORCE
+	libs="$$(bash tools/cross/ship.sh amc_rov_sensors)" && $(XTASK) package $$libs --model-description sensors/modelDescription/modelDescription.xml --resources sensors/resources --out $(SENSORS_FMU)
+
+$(SENSORS_FMU3): $(SENSORS_SO) FORCE
+	libs="$$(bash tools/cross/ship.sh amc_rov_sensors)" && $(XTASK) package $$libs --model-description sensors/modelDescription/modelDescription.xml --resources sensors/resources --fmi-version 3 --out $(SENSORS_FMU3)
+
+fmu: $(SENSORS_FMU) $(SENSORS_FMU3)
+check-memory: $(SENSORS_SO)
+# --- end Sensors FMU -----------------------------------------------------------
+
+# --- Sensors FMU benchmark (issue 13): ns per doStep, criterion ----------------
+.PHONY: bench-sensors
+bench-sensors:
+	nice cargo bench -p amc_rov_sensors --bench step
+
+bench: bench-sensors
+# --- end Sensors FMU benchmark -------------------------------------------------

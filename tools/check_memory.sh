@@ -190,3 +190,37 @@ if [ "$fmi3_status" -ne 0 ]; then
     exit 1
 fi
 echo "check_memory: FMI 3.0 OK in $(( fmi3_ms / 1000 )) s under valgrind"
+
+# --- Sensors FMU (issue 13) ---------------------------------------------------
+# The sensor FMU (amc_rov_sensors): its C-API tests (sensors/tests/c_api.rs:
+# life cycles through the dlopen'ed libamc_rov_sensors.so, FMU states got,
+# restored, serialized, deserialized and freed, every bit flip of a state
+# refused, forged states, NULL pointers, random call sequences) under the
+# same valgrind options.
+sen_bin="$(cargo test --release -p amc_rov_sensors --test c_api --no-run --message-format=json 2>/dev/null |
+    python3 -c 'import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if (m.get("reason") == "compiler-artifact" and m["target"]["name"] == "c_api"
+            and m.get("executable") and "amc_rov_sensors" in m["package_id"]):
+        print(m["executable"])')"
+if [ ! -x "$sen_bin" ]; then
+    echo "check_memory: could not build sensors/tests/c_api.rs" >&2
+    exit 1
+fi
+sen_log="$out_dir/memory_sensors_valgrind.log"
+echo "check_memory: valgrind, the sensor FMU's C-API tests"
+t0=$(now_ms)
+sen_status=0
+"${vg[@]}" --log-file="$sen_log" "$sen_bin" --test-threads=1 -q \
+    >"$out_dir/memory_sensors.out" 2>&1 || sen_status=$?
+sen_ms=$(( $(now_ms) - t0 ))
+sed -n 's/^==[0-9]*== *//; /definitely lost:\|indirectly lost:\|possibly lost:\|ERROR SUMMARY\|All heap blocks were freed/p' \
+    "$sen_log" | sed 's/^/  /'
+if [ "$sen_status" -ne 0 ]; then
+    cat "$out_dir/memory_sensors.out"
+    echo "check_memory: sensors FAILED (status $sen_status; see $sen_log)"
+    exit 1
+fi
+echo "check_memory: sensors OK in $(( sen_ms / 1000 )) s under valgrind"
+# --- end Sensors FMU -----------------------------------------------------------
