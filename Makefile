@@ -191,12 +191,11 @@ $(SENSORS_FMU3): $(SENSORS_SO) FORCE
 
 fmu: $(SENSORS_FMU) $(SENSORS_FMU3)
 check-memory: $(SENSORS_SO)
-# --- end Sensors FMU -----------------------------------------------------------
 
-# --- Sensors FMU benchmark (issue 13): ns per doStep, criterion ----------------
+# ns per doStep (criterion, sensors/benches/step.rs), also run by `make bench`
 .PHONY: bench-sensors
 bench-sensors:
 	nice cargo bench -p amc_rov_sensors --bench step
 
 bench: bench-sensors
-# --- end Sensors FMU benchmark -------------------------------------------------
+# --- end Sensors FMU -----------------------------------------------------------
