@@ -194,11 +194,6 @@ impl<const N: usize> Sensor<N> {
         self.count
     }
 
-    /// The sample period \[s\].
-    pub fn period(&self) -> f64 {
-        self.period
-    }
-
     /// The axes (their walks are part of the state).
     pub fn axes(&self) -> &[Axis; N] {
         &self.axes

@@ -301,16 +301,6 @@ impl Suite {
         })
     }
 
-    /// The parameters.
-    pub fn config(&self) -> &Config {
-        &self.config
-    }
-
-    /// The time of the first sample \[s\].
-    pub fn t0(&self) -> f64 {
-        self.t0
-    }
-
     /// Every sensor takes its first sample (at t0) of the motion `m`.
     pub fn first_samples(&mut self, m: &Motion) {
         let t = Truth::of(m, &self.config);

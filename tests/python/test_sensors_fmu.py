@@ -103,11 +103,12 @@ def level_at_rest(depth: float, t_stop: float) -> np.ndarray:
     return np.array([row, end], dtype=dtype)
 
 
-def test_noise_free_outputs_are_the_analytic_values_and_counts_follow_the_periods(md):
+@pytest.mark.parametrize("fmu", [FMU2, FMU3], ids=["fmi2", "fmi3"])
+def test_noise_free_outputs_are_the_analytic_values_and_counts_follow_the_periods(md, fmu):
     from fmpy import simulate_fmu
 
     t_stop = 3.0
-    result = simulate_fmu(str(FMU2), start_time=0.0, stop_time=t_stop, step_size=0.02,
+    result = simulate_fmu(str(require(fmu)), start_time=0.0, stop_time=t_stop, step_size=0.02,
                           output_interval=0.02, input=level_at_rest(5.0, t_stop),
                           start_values=quiet_start_values(md),
                           output=list(REAL_OUTPUTS) + list(COUNTS))
