@@ -204,15 +204,44 @@ impl<const N: usize> Sensor<N> {
         self.rng.word_pos()
     }
 
-    /// Restores the dynamic part of the sensor: samples taken, latest
-    /// sample, walks and generator position.
-    pub fn restore(&mut self, count: u64, output: [f64; N], walks: [f64; N], word_pos: u128) {
+    /// Restores the dynamic part of a sensor with no sample yet, at `time`
+    /// of an experiment started at `t0`: samples taken, latest sample,
+    /// walks and generator position. `Err` (naming the sensor `name`) if
+    /// they cannot come from this sensor: a count other than the sampling
+    /// rule's at `time`, an output outside the range, a generator position
+    /// beyond its 2⁶⁴ blocks of 16 words.
+    pub fn restore(
+        &mut self,
+        name: &str,
+        (t0, time): (f64, f64),
+        count: u64,
+        output: [f64; N],
+        walks: [f64; N],
+        word_pos: u128,
+    ) -> Result<(), String> {
+        let expected = self.due(t0, time);
+        if count != expected {
+            return Err(format!(
+                "{name}: {count} samples, but the sampling rule gives {expected} at t = {time} s"
+            ));
+        }
+        for (axis, y) in self.axes.iter().zip(output) {
+            if !(axis.spec.low..=axis.spec.high).contains(&y) {
+                return Err(format!("{name}: output {y} outside its range"));
+            }
+        }
+        if word_pos >> 68 != 0 {
+            return Err(format!(
+                "{name}: generator position {word_pos} beyond the stream"
+            ));
+        }
         self.count = count;
         self.output = output;
         for (axis, w) in self.axes.iter_mut().zip(walks) {
             axis.set_walk(w);
         }
         self.rng.set_word_pos(word_pos);
+        Ok(())
     }
 
     /// Takes one sample of the true values `truth`.

@@ -392,11 +392,13 @@ impl Model for SensorsFmu {
             [1] => {
                 let mut suite = Suite::new(s.config, s.start)
                     .map_err(|e| format!("the serialized state's parameters are invalid: {e}"))?;
-                read_sensor(&mut r, &mut suite.pressure)?;
-                read_sensor(&mut r, &mut suite.imu)?;
-                read_sensor(&mut r, &mut suite.compass)?;
-                read_sensor(&mut r, &mut suite.dvl)?;
-                read_sensor(&mut r, &mut suite.usbl)?;
+                let times = (s.start, s.time);
+                let names = sensor::NAMES;
+                read_sensor(&mut r, &mut suite.pressure, names[sensor::PRESSURE], times)?;
+                read_sensor(&mut r, &mut suite.imu, names[sensor::IMU], times)?;
+                read_sensor(&mut r, &mut suite.compass, names[sensor::COMPASS], times)?;
+                read_sensor(&mut r, &mut suite.dvl, names[sensor::DVL], times)?;
+                read_sensor(&mut r, &mut suite.usbl, names[sensor::USBL], times)?;
                 s.suite = Some(suite);
             }
             _ => {
@@ -427,11 +429,10 @@ fn put_sensor<const N: usize>(s: &crate::errors::Sensor<N>, out: &mut Vec<u8>) {
 fn read_sensor<const N: usize>(
     r: &mut Reader<'_>,
     s: &mut crate::errors::Sensor<N>,
+    name: &str,
+    times: (f64, f64),
 ) -> Result<(), String> {
     let count = u64::from_le_bytes(r.array()?);
-    if count == 0 {
-        return Err("the serialized state holds an initialized sensor with no sample".into());
-    }
     let mut output = [0.0; N];
     for v in output.iter_mut() {
         *v = r.real()?;
@@ -441,8 +442,8 @@ fn read_sensor<const N: usize>(
         *v = r.real()?;
     }
     let word_pos = u128::from_le_bytes(r.array()?);
-    s.restore(count, output, walks, word_pos);
-    Ok(())
+    s.restore(name, times, count, output, walks, word_pos)
+        .map_err(|e| format!("the serialized state is inconsistent: {e}"))
 }
 
 /// Reads the values of [`SensorsFmu::encode`] in order, refusing truncation

@@ -336,7 +336,7 @@ fn corrupt_or_forged_fmu_states_are_refused() {
         "the forging is sound"
     );
     assert_eq!(fmu.free_state(&mut slot), OK);
-    let cases: [(&str, usize, Vec<u8>, &[&str]); 5] = [
+    let cases: [(&str, usize, Vec<u8>, &[&str]); 8] = [
         (
             "g = -1",
             params,
@@ -348,7 +348,25 @@ fn corrupt_or_forged_fmu_states_are_refused() {
             "count 0",
             pressure_count,
             0u64.to_le_bytes().to_vec(),
-            &["no sample"],
+            &["pressure: 0 samples", "gives 3"],
+        ),
+        (
+            "count 4",
+            pressure_count,
+            4u64.to_le_bytes().to_vec(),
+            &["pressure: 4 samples"],
+        ),
+        (
+            "depth -1",
+            pressure_output,
+            (-1.0f64).to_le_bytes().to_vec(),
+            &["pressure: output -1"],
+        ),
+        (
+            "word 2^70",
+            pressure_output + 16,
+            (1u128 << 70).to_le_bytes().to_vec(),
+            &["beyond the stream"],
         ),
         (
             "output NaN",
