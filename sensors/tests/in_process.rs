@@ -1,7 +1,10 @@
-//! The sensor FMU's C API called in-process (the exports of the rlib): the
-//! hot path — set the 18 inputs, step, read the 14 Real outputs and the 5
-//! counts, and now and then overwrite and restore an FMU state — makes no
-//! heap allocation, counted with a global allocator.
+//! The sensor FMU's C API called in-process (the exports of the rlib), for
+//! the two checks the plant and the controller have too: the hot path — set
+//! the 18 inputs, step, read the 14 Real outputs and the 5 counts, and now
+//! and then overwrite and restore an FMU state — makes no heap allocation,
+//! counted with a global allocator; and instances are independent: 8
+//! threads × 50 instances (each its own seed) give bit-identical outputs to
+//! the same runs one after another.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use amc_rov_sensors::fmi::types::*;
@@ -12,6 +15,8 @@ use std::ptr::{null, null_mut};
 
 #[path = "../../tests/counting_alloc/mod.rs"]
 mod counting_alloc;
+#[path = "../../tests/parallel/mod.rs"]
+mod parallel;
 
 use counting_alloc::allocations;
 
@@ -27,8 +32,8 @@ const OUTPUTS: [u32; 14] = [
 /// The sample counts.
 const COUNTS: [u32; 5] = [151, 152, 153, 154, 155];
 
-#[test]
-fn setting_inputs_stepping_reading_outputs_and_state_restore_do_not_allocate() {
+/// A new instance with seed `seed` and the callbacks it keeps, initialized.
+fn instance(name: &str, seed: i32) -> (fmi2Component, Box<fmi2CallbackFunctions>) {
     let callbacks = Box::new(fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,
@@ -36,17 +41,27 @@ fn setting_inputs_stepping_reading_outputs_and_state_restore_do_not_allocate() {
         stepFinished: None,
         componentEnvironment: null_mut(),
     });
-    let name = CString::new("hot").unwrap();
+    let name = CString::new(name).unwrap();
     let guid = CString::new(GUID).unwrap();
     // SAFETY: valid strings and callbacks that outlive the instance.
     let c = unsafe { fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), null(), &*callbacks, 0, 0) };
     assert!(!c.is_null());
-    let mut state = null_mut();
-    // SAFETY: a live instance; the out-pointer is valid (allocates the state once).
+    // SAFETY: a live instance; the array holds one element (seed is vr 301).
     unsafe {
+        assert_eq!(fmi2SetInteger(c, &301, 1, &seed), OK);
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
         assert_eq!(fmi2EnterInitializationMode(c), OK);
         assert_eq!(fmi2ExitInitializationMode(c), OK);
+    }
+    (c, callbacks)
+}
+
+#[test]
+fn setting_inputs_stepping_reading_outputs_and_state_restore_do_not_allocate() {
+    let (c, _callbacks) = instance("hot", 1);
+    let mut state = null_mut();
+    // SAFETY: a live instance; the out-pointer is valid (allocates the state once).
+    unsafe {
         assert_eq!(fmi2GetFMUstate(c, &mut state), OK);
     }
     let mut out = [0.0; 14];
@@ -85,4 +100,29 @@ fn setting_inputs_stepping_reading_outputs_and_state_restore_do_not_allocate() {
         assert_eq!(fmi2FreeFMUstate(c, &mut state), OK);
         fmi2FreeInstance(c);
     }
+}
+
+/// The output bits of instance `k` (seed k) over 10 s.
+fn run(k: usize) -> Vec<u64> {
+    let (c, _callbacks) = instance(&format!("sensors{k}"), k as i32);
+    let mut out = [0.0; 14];
+    let mut bits = Vec::new();
+    for step in 0..500 {
+        let inputs: [f64; 18] = std::array::from_fn(|i| 0.001 * ((step * (i + 1)) % 300) as f64);
+        // SAFETY: a live instance; the arrays hold as many elements as passed.
+        unsafe {
+            assert_eq!(fmi2SetReal(c, INPUTS.as_ptr(), 18, inputs.as_ptr()), OK);
+            assert_eq!(fmi2DoStep(c, step as f64 * 0.02, 0.02, 1), OK);
+            assert_eq!(fmi2GetReal(c, OUTPUTS.as_ptr(), 14, out.as_mut_ptr()), OK);
+        }
+        bits.extend(out.iter().map(|v| v.to_bits()));
+    }
+    // SAFETY: the instance is live and freed once.
+    unsafe { fmi2FreeInstance(c) };
+    bits
+}
+
+#[test]
+fn eight_threads_of_fifty_instances_match_the_serial_runs_bit_for_bit() {
+    parallel::assert_threads_match_serial(8, 50, run);
 }
