@@ -185,3 +185,19 @@ def test_a_negative_period_is_refused_naming_the_parameter(md, tmp_path):
     assert slave.getInteger([v["imu_count"]]) == [51]
     slave.terminate()
     slave.freeInstance()
+
+
+def test_the_inputs_match_the_plants_outputs_and_accelerations(md):
+    """Each motion input is a plant output of the same name and unit; each ν̇ input is the
+    plant's der(·) of that velocity (a local of the plant today), in the same unit."""
+    from fmpy import read_model_description
+
+    plant = {v.name: v for v in read_model_description(str(REPO / "modelDescription" /
+                                                            "modelDescription.xml")).modelVariables}
+    ours = {v.name: v for v in md.modelVariables}
+    for name in INPUTS[:12]:
+        assert plant[name].causality == "output", name
+        assert plant[name].unit == ours[name].unit, name
+    for name in INPUTS[12:]:
+        derivative = plant[f"der({name[:-4]})"]
+        assert derivative.unit == ours[name].unit, name
