@@ -195,3 +195,30 @@ check-memory: $(TETHER_SO)
 
 tether-cost: $(TETHER_FMU) $(VENV)/.installed
 	$(PY) tools/tether_cost.py --fmu $(TETHER_FMU)
+
+# --- Sensors FMU (issue 13) ---------------------------------------------------
+# The onboard sensors (pressure depth, IMU, compass, DVL, USBL) as a
+# Co-Simulation FMU, FMI 2.0 and 3.0, three platforms like the controller.
+SENSORS_FMU  := dist/amc_rov_sensors.fmu
+SENSORS_FMU3 := dist/amc_rov_sensors_fmi3.fmu
+SENSORS_SO   := target/release/libamc_rov_sensors.so
+
+$(SENSORS_SO): FORCE
+	cargo build --release -p amc_rov_sensors --lib
+
+$(SENSORS_FMU): $(SENSORS_SO) FORCE
+	libs="$$(bash tools/cross/ship.sh amc_rov_sensors)" && $(XTASK) package $$libs --model-description sensors/modelDescription/modelDescription.xml --resources sensors/resources --out $(SENSORS_FMU)
+
+$(SENSORS_FMU3): $(SENSORS_SO) FORCE
+	libs="$$(bash tools/cross/ship.sh amc_rov_sensors)" && $(XTASK) package $$libs --model-description sensors/modelDescription/modelDescription.xml --resources sensors/resources --fmi-version 3 --out $(SENSORS_FMU3)
+
+fmu: $(SENSORS_FMU) $(SENSORS_FMU3)
+check-memory: $(SENSORS_SO)
+
+# ns per doStep (criterion, sensors/benches/step.rs), also run by `make bench`
+.PHONY: bench-sensors
+bench-sensors:
+	nice cargo bench -p amc_rov_sensors --bench step
+
+bench: bench-sensors
+# --- end Sensors FMU -----------------------------------------------------------

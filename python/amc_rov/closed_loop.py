@@ -317,12 +317,13 @@ def _columns(structure: SystemStructure, variables: Mapping[str, Mapping[str, _V
 
 
 def _frame(times: np.ndarray, data: np.ndarray, columns: list[tuple[str, _Var]]) -> pd.DataFrame:
-    frame = pd.DataFrame({"time": times})
+    cols = {"time": times}
     for j, (name, var) in enumerate(columns):
         col = data[:, j]
-        frame[name] = col.astype(np.int64) if var.type == "Integer" else (
+        cols[name] = col.astype(np.int64) if var.type == "Integer" else (
             col.astype(bool) if var.type == "Boolean" else col)
-    return frame
+    # one construction: inserting ~80 columns one by one fragments the frame
+    return pd.DataFrame(cols)
 
 
 def _progress(total: int, enabled: bool, desc: str):
