@@ -412,7 +412,8 @@ pub struct Navigator {
 impl Navigator {
     /// A filter initialized at time `t` from the launch pose, overridden by
     /// the samples already taken (`counts` > 0) when `from_sensors`: roll and
-    /// pitch from the accelerometer (the vehicle assumed at rest), heading
+    /// pitch from the accelerometer (compensated for steady motion by the
+    /// gyro and DVL samples as in the corrections, when they are), heading
     /// from the compass, velocity from the DVL, depth from the pressure
     /// sensor and x, y from the USBL, each lever arm removed.
     pub fn new(
@@ -434,16 +435,24 @@ impl Navigator {
         };
         let has = |sensor: Sensor| from_sensors && counts[sensor as usize] > 0;
         let m = &settings.mounting;
+        if has(Sensor::Dvl) {
+            s.velocity = velocity_at_origin(samples.dvl, samples.gyro, m.dvl);
+        }
         if has(Sensor::Imu) {
-            let (phi, theta) = tilt_of_gravity(samples.accel);
+            let f = if settings.accel_compensation {
+                sub(
+                    samples.accel,
+                    steady_motion_acceleration(samples.gyro, s.velocity, m.imu),
+                )
+            } else {
+                samples.accel
+            };
+            let (phi, theta) = tilt_of_gravity(f);
             s.attitude[0] = phi;
             s.attitude[1] = theta.clamp(-PITCH_LIMIT, PITCH_LIMIT);
         }
         if has(Sensor::Compass) {
             s.attitude[2] = wrap_angle(samples.compass_heading);
-        }
-        if has(Sensor::Dvl) {
-            s.velocity = velocity_at_origin(samples.dvl, samples.gyro, m.dvl);
         }
         if has(Sensor::Pressure) {
             s.position[2] = depth_at_origin(samples.pressure_depth, s.attitude, m.pressure);
