@@ -19,7 +19,7 @@ use std::path::Path;
 
 pub use crate::variables::{GUID, MODEL_IDENTIFIER};
 
-/// The Real inputs, in the order of [`samples_mut`].
+/// The Real inputs: pressure depth, gyro, accelerometer, compass, DVL, USBL.
 pub const SAMPLE_INPUTS: [u32; 14] = [
     vr::pressure_depth,
     vr::gyro_x,

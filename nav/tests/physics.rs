@@ -141,6 +141,9 @@ fn straight(p0: V3, att: V3, v: V3) -> impl Fn(f64) -> Truth {
     }
 }
 
+/// What a test does to the fresh samples (which sensors are due).
+type Corrupt<'a> = Box<dyn FnMut(&mut Samples, [bool; 5]) + 'a>;
+
 /// Sample periods in steps: pressure, IMU, compass, DVL, USBL.
 const RATES: [usize; 5] = [5, 1, 5, 10, 50];
 const H: f64 = 0.02;
@@ -155,7 +158,7 @@ struct Run<'a> {
     counts: Counts,
     k: usize,
     truth: &'a dyn Fn(f64) -> Truth,
-    corrupt: Box<dyn FnMut(&mut Samples, [bool; 5]) + 'a>,
+    corrupt: Corrupt<'a>,
 }
 
 impl<'a> Run<'a> {
@@ -173,7 +176,7 @@ impl<'a> Run<'a> {
         pose: [f64; 6],
         from_sensors: bool,
         truth: &'a dyn Fn(f64) -> Truth,
-        mut corrupt: Box<dyn FnMut(&mut Samples, [bool; 5]) + 'a>,
+        mut corrupt: Corrupt<'a>,
     ) -> Run<'a> {
         let mut samples = measure(&truth(0.0), &settings.mounting, settings.g);
         corrupt(&mut samples, [true; 5]);
@@ -400,12 +403,8 @@ fn a_constant_gyro_bias_is_estimated_and_removed() {
     let (_, e, s) = run.run_for(400.0);
     // Critically damped double pole at 1/(2τ) = 0.1 /s: after 400 s the
     // transient is (1 + 40) e^(−40) ≈ 2e-16 of its start.
-    for i in 0..3 {
-        assert!(
-            (e.gyro_bias[i] - bias[i]).abs() < 1e-10,
-            "{:?}",
-            e.gyro_bias
-        );
+    for (i, b) in bias.iter().enumerate() {
+        assert!((e.gyro_bias[i] - b).abs() < 1e-10, "{:?}", e.gyro_bias);
         assert!(e.nu[3 + i].abs() < 1e-10, "rates {:?}", &e.nu[3..]);
     }
     let [pos, attitude, _, _] = errors(&e, &s);
@@ -561,12 +560,12 @@ fn a_dvl_bias_drifts_the_dead_reckoning_as_predicted_and_the_usbl_bounds_it() {
     };
     let mut run = Run::with_noise(settings, [0.0; 6], true, &truth, corrupt());
     let (t, e, s) = run.run_for(100.0);
-    for i in 0..2 {
+    for (i, d) in drift.iter().enumerate().take(2) {
         let err = e.eta[i] - s.pos[i];
         assert!(
-            (err - drift[i] * t).abs() < 1e-12,
+            (err - d * t).abs() < 1e-12,
             "axis {i}: {err} m vs {}",
-            drift[i] * t
+            d * t
         );
     }
 
