@@ -172,3 +172,41 @@ ARM_COMPAT := dist/aarch64-linux64
 fmu-aarch64-linux64: fmu
 	$(XTASK) package --aarch64-in-linux64 --lib aarch64-linux=target/ship/aarch64-linux/libamc_rov_iv.so --lib win64=target/ship/x86_64-windows/amc_rov_iv.dll --out $(ARM_COMPAT)/amc_rov_iv.fmu
 	$(XTASK) package --aarch64-in-linux64 --lib aarch64-linux=target/ship/aarch64-linux/libamc_rov_pid.so --lib win64=target/ship/x86_64-windows/amc_rov_pid.dll --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --out $(ARM_COMPAT)/amc_rov_pid.fmu
+
+# --- Navigation FMU (issue 13) ---------------------------------------------
+# dist/amc_rov_nav.fmu: the navigation filter (nav/, docs/navigation.md) that
+# turns the sensor FMU's samples into the plant's outputs (eta, nu) for the
+# controller; FMI 2.0 and 3.0, the three platforms of tools/cross/ship.sh. It
+# has no resources (nav/resources does not exist, so none are packaged).
+# bench-nav: the criterion benchmark of one filter step (nav/benches/step.rs).
+NAV_FMU     := dist/amc_rov_nav.fmu
+NAV_FMU3    := dist/amc_rov_nav_fmi3.fmu
+NAV_SO      := target/release/libamc_rov_nav.so
+NAV_HEADER  := dist/amc_rov_nav.h
+NAV_HEADER3 := dist/amc_rov_nav_fmi3.h
+NAV_PACKAGE := --model-description nav/modelDescription/modelDescription.xml --resources nav/resources
+.PHONY: bench-nav
+
+$(NAV_SO): FORCE
+	cargo build --release -p amc_rov_nav --lib
+
+$(NAV_FMU): $(NAV_SO) FORCE
+	libs="$$(bash tools/cross/ship.sh amc_rov_nav)" && $(XTASK) package $$libs $(NAV_PACKAGE) --out $(NAV_FMU)
+
+$(NAV_FMU3): $(NAV_SO) FORCE
+	libs="$$(bash tools/cross/ship.sh amc_rov_nav)" && $(XTASK) package $$libs $(NAV_PACKAGE) --fmi-version 3 --out $(NAV_FMU3)
+
+$(NAV_HEADER): FORCE
+	$(XTASK) header --crate-dir nav --package amc_rov_nav --out $(NAV_HEADER)
+
+$(NAV_HEADER3): FORCE
+	$(XTASK) header --crate-dir nav --package amc_rov_nav --fmi-version 3 --out $(NAV_HEADER3)
+
+fmu: $(NAV_FMU) $(NAV_HEADER) $(NAV_FMU3) $(NAV_HEADER3)
+
+check-memory: $(NAV_SO)
+
+bench: bench-nav
+
+bench-nav:
+	cargo bench -p amc_rov_nav --bench step

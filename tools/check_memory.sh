@@ -190,3 +190,36 @@ if [ "$fmi3_status" -ne 0 ]; then
     exit 1
 fi
 echo "check_memory: FMI 3.0 OK in $(( fmi3_ms / 1000 )) s under valgrind"
+
+# --- Navigation FMU (issue 13) ----------------------------------------------
+# The navigation FMU (amc_rov_nav): its C-API tests (nav/tests/c_api.rs: life
+# cycles through the dlopen'ed libamc_rov_nav.so, FMU states got, restored,
+# serialized into another instance, every bit flip of a serialized state
+# refused, forged states, NULL pointers, 6 000 random calls) under the same
+# valgrind options.
+nav_bin="$(cargo test --release -p amc_rov_nav --test c_api --no-run --message-format=json 2>/dev/null |
+    python3 -c 'import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if (m.get("reason") == "compiler-artifact" and m["target"]["name"] == "c_api"
+            and m["package_id"].find("amc_rov_nav") >= 0 and m.get("executable")):
+        print(m["executable"])')"
+if [ ! -x "$nav_bin" ]; then
+    echo "check_memory: could not build nav/tests/c_api.rs" >&2
+    exit 1
+fi
+nav_log="$out_dir/memory_nav_valgrind.log"
+echo "check_memory: valgrind, the navigation FMU's C-API tests"
+t0=$(now_ms)
+nav_status=0
+"${vg[@]}" --log-file="$nav_log" "$nav_bin" --test-threads=1 -q \
+    >"$out_dir/memory_nav.out" 2>&1 || nav_status=$?
+nav_ms=$(( $(now_ms) - t0 ))
+sed -n 's/^==[0-9]*== *//; /definitely lost:\|indirectly lost:\|possibly lost:\|ERROR SUMMARY\|All heap blocks were freed/p' \
+    "$nav_log" | sed 's/^/  /'
+if [ "$nav_status" -ne 0 ]; then
+    cat "$out_dir/memory_nav.out"
+    echo "check_memory: navigation FMU FAILED (status $nav_status; see $nav_log)"
+    exit 1
+fi
+echo "check_memory: navigation FMU OK in $(( nav_ms / 1000 )) s under valgrind"
