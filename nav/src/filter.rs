@@ -633,10 +633,15 @@ impl Navigator {
     }
 }
 
-/// The bias integrator's gain for one sample, Δ / (τ τ_b) (0 with τ_b = 0).
+/// The bias integrator's gain for one sample, k = Δ / (τ τ_b) (0 with
+/// τ_b = 0), limited to k Δ ≤ 1: per axis the sampled loop of error ε and
+/// bias error β is (ε, β)⁺ = [[1 − a − kΔ, Δ], [−k, 1]] (ε, β), stable
+/// (Jury) iff kΔ < 4 − 2a, which Δ²/(τ τ_b) breaks for sample intervals
+/// beyond √(2 τ τ_b) (14 s with the defaults), e.g. the first sample of a
+/// sensor that had none for a while.
 fn bias_step(since: f64, tau: f64, tau_bias: f64) -> f64 {
     if tau_bias > 0.0 && since > 0.0 {
-        since / (tau * tau_bias)
+        (since / (tau * tau_bias)).min(1.0 / since)
     } else {
         0.0
     }
@@ -674,6 +679,38 @@ mod tests {
         assert_eq!(wrap_angle(-PI), PI);
         assert!((wrap_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-15);
         assert!((wrap_angle(-7.0) - (-7.0 + 2.0 * PI)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_bias_loop_stays_stable_and_converges_with_a_compass_every_30_s() {
+        // Without the k Δ ≤ 1 limit, Δ = 30 s gives k Δ = 9 > 4 − 2a: the
+        // loop would diverge. With it, the eigenvalues are small and the
+        // heading and bias errors vanish.
+        let settings = Settings::default();
+        let b = 0.002;
+        let mut samples = Samples {
+            accel: [0.0, 0.0, -settings.g],
+            gyro: [0.0, 0.0, b],
+            ..Samples::default()
+        };
+        let mut nav = Navigator::new(&settings, &Pose::default(), &samples, [1; 5], 0.0, true);
+        let mut counts = [1; 5];
+        for k in 1..=6000 {
+            let t = f64::from(k) * 0.1;
+            counts[1] += 1;
+            if k % 300 == 0 {
+                counts[2] += 1;
+                samples.compass_heading = 0.0;
+            }
+            nav.step(&settings, &samples, &counts, t, 0.1);
+            let psi = nav.state().attitude[2];
+            assert!(psi.abs() < 2.0 * b * 30.0, "heading {psi} rad at {t} s");
+        }
+        assert!(
+            (nav.state().gyro_bias[2] - b).abs() < 1e-9,
+            "{:?}",
+            nav.state().gyro_bias
+        );
     }
 
     #[test]

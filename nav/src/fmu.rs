@@ -233,14 +233,15 @@ impl Model for NavFmu {
     }
 
     fn get_real(&self, r: u32) -> f64 {
+        // The outputs (asked every step) first, without copying the model.
+        if let Some(v) = output_value(&self.estimate(), r) {
+            return v;
+        }
         let mut copy = *self;
         if let Some(v) = samples_mut(&mut copy.samples, r) {
             return *v;
         }
-        if let Some(v) = parameter_mut(&mut copy, r) {
-            return *v;
-        }
-        output_value(&self.estimate(), r).unwrap_or(0.0)
+        parameter_mut(&mut copy, r).map_or(0.0, |v| *v)
     }
 
     fn set_real(&mut self, r: u32, value: f64) -> Result<Vec<String>, String> {
