@@ -665,6 +665,11 @@ fn compass_noise_is_attenuated_by_the_analytic_variance_ratio() {
     let want = a / (2.0 - a) * sigma * sigma;
     // AR(1) with ρ = 1 − a over m samples: relative standard error of the
     // sample variance √(2/m · (1 + ρ²)/(1 − ρ²)) (≈ 1 % here); bound 4 of them.
+    eprintln!(
+        "measured variance ratio {:.5}, analytic {:.5}",
+        var / (sigma * sigma),
+        a / (2.0 - a)
+    );
     let rho = 1.0 - a;
     let se = (2.0 / m * (1.0 + rho * rho) / (1.0 - rho * rho)).sqrt();
     assert!(
