@@ -120,8 +120,9 @@ def turn_truth(t: np.ndarray, u: float, r: float, z: float, psi0: float):
     return pos, psi
 
 
-def test_simulate_a_constant_turn_across_pi_from_exact_samples(nav_fmu):
-    """Every sensor sampled every 20 ms with exact values of a level turn at 0.3 m/s and
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+def test_simulate_a_constant_turn_across_pi_from_exact_samples(nav_fmu, version):
+    """FMI 2.0 and the FMI 3.0 twin. Every sensor sampled every 20 ms with exact values of a level turn at 0.3 m/s and
     0.2 rad/s from heading 3.0 rad: the estimate is the truth (position to the dead-reckoning
     bound U r^2 h^2 T / 12 = 1.2e-5 m over 30 s, see docs/navigation.md), heading in (-pi, pi]."""
     from fmpy import simulate_fmu
@@ -142,7 +143,8 @@ def test_simulate_a_constant_turn_across_pi_from_exact_samples(nav_fmu):
         rows.append((tk, depth, *w, *f, float(wrap(psi[k])), *dvl, *usbl, *([k + 1] * 5)))
     dtype = [("time", np.float64)] + [(s, np.float64) for s in SAMPLES] + [(c, np.int32) for c in COUNTS]
     signals = np.array(rows, dtype=dtype)
-    result = simulate_fmu(str(nav_fmu), start_time=0.0, stop_time=n * h, step_size=h,
+    fmu = nav_fmu if version == "2.0" else NAV3
+    result = simulate_fmu(str(fmu), start_time=0.0, stop_time=n * h, step_size=h,
                           output_interval=h, input=signals,
                           output=ESTIMATES + ["gyro_bias_est_z"])
     assert len(result) == n + 1
