@@ -558,3 +558,69 @@ fn model_exchange_is_refused() {
         ])
         .is_some());
 }
+
+#[test]
+fn the_launch_pose_is_the_estimate_where_no_sample_is_used() {
+    let pose = [
+        ("x0", 1.5),
+        ("y0", -2.0),
+        ("z0", 0.5),
+        ("phi0", 0.02),
+        ("theta0", -0.03),
+        ("psi0", 3.5),
+    ];
+    // 3.5 rad is reported wrapped into (-pi, pi].
+    let want = [
+        1.5,
+        -2.0,
+        0.5,
+        0.02,
+        -0.03,
+        3.5 - 2.0 * std::f64::consts::PI,
+    ];
+    // (a) No sensor has a sample yet (all counters 0).
+    let fmu = Fmu::new("launch");
+    for (name, v) in pose {
+        assert_eq!(fmu.set(&[vr(name)], &[v]), OK);
+    }
+    fmu.initialize();
+    for (name, w) in ESTIMATES.iter().zip(want) {
+        assert!((value(&fmu, name) - w).abs() < 1e-15, "{name}");
+    }
+    // (b) Samples taken, but init_from_sensors = 0: the launch pose again,
+    // and the first new samples then start correcting it.
+    let fmu = Fmu::new("launch2");
+    for (name, v) in pose {
+        assert_eq!(fmu.set(&[vr(name)], &[v]), OK);
+    }
+    assert_eq!(fmu.set_int(vr("init_from_sensors"), 0), OK);
+    assert_eq!(fmu.set(&vrs(&SAMPLES), &samples(0)), OK);
+    for name in COUNTS {
+        assert_eq!(fmu.set_int(vr(name), 1), OK);
+    }
+    fmu.initialize();
+    for (name, w) in ESTIMATES.iter().zip(want) {
+        assert!((value(&fmu, name) - w).abs() < 1e-15, "{name}");
+    }
+    // One new compass sample (heading 0 rad) at t = 0.02 s, 0.02 s after
+    // the last: ψ̂ moves by a = 1 − exp(−0.02/5) of the wrapped innovation
+    // e, and the bias integrator's k e (k = 0.02/(τ τ_b)) becomes a rate
+    // that propagates ψ̂ by h k e over the step (the gyro reads 0).
+    assert_eq!(
+        fmu.set(&vrs(&["gyro_x", "gyro_y", "gyro_z"]), &[0.0; 3]),
+        OK
+    );
+    assert_eq!(fmu.step(0.0, 0.02), OK);
+    assert_eq!(fmu.set(&[vr("compass_heading")], &[0.0]), OK);
+    assert_eq!(fmu.set_int(vr("compass_count"), 2), OK);
+    assert_eq!(fmu.step(0.02, 0.02), OK);
+    let a = -(-0.02f64 / 5.0).exp_m1();
+    let k = 0.02 / (5.0 * 20.0);
+    let e = 0.0 - want[5];
+    let expected = want[5] + a * e + 0.02 * k * e;
+    assert!(
+        (value(&fmu, "psi") - expected).abs() < 1e-12,
+        "{} vs {expected}",
+        value(&fmu, "psi")
+    );
+}
