@@ -12,7 +12,10 @@
 //! which are backward differences of the plant's ν over one step (the
 //! sensor FMU computes them its own way). The missions are the controller's
 //! (a) dive to 2 m and (b) 90° heading change at 1 m (docs/controller.md);
-//! the bounds are measured figures with margin, as each comment says.
+//! the bounds are analytic (dead reckoning between pressure samples, the
+//! rectangle rule of a held gyro), computed from the run's own rates.
+//!
+//! Build the library first: `cargo build --release -p amc_rov_nav`.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 #[path = "../../tests/loader/mod.rs"]
