@@ -79,6 +79,7 @@ fmu: $(FMU) $(HEADER) $(FMU3) $(HEADER3) $(PID_FMU) $(PID_HEADER) $(PID_FMU3) $(
 demo: fmu $(VENV)/.installed
 	$(PY) examples/manoeuvres.py --fmu $(FMU) --out out
 	PYTHONPATH=python $(PY) examples/missions.py --ssp $(SSP) --out out/missions
+	PYTHONPATH=python $(PY) examples/missions_sensors.py --out out/missions_sensors
 	$(SWEEP_DEMO)
 	$(LINEARIZE) --case surge --out out/linearization/surge
 
@@ -222,3 +223,57 @@ bench-sensors:
 
 bench: bench-sensors
 # --- end Sensors FMU -----------------------------------------------------------
+
+# --- Navigation FMU (issue 13) ---------------------------------------------
+# dist/amc_rov_nav.fmu: the navigation filter (nav/, docs/navigation.md) that
+# turns the sensor FMU's samples into the plant's outputs (eta, nu) for the
+# controller; FMI 2.0 and 3.0, the three platforms of tools/cross/ship.sh. It
+# has no resources (nav/resources does not exist, so none are packaged).
+# bench-nav: the criterion benchmark of one filter step (nav/benches/step.rs).
+NAV_FMU     := dist/amc_rov_nav.fmu
+NAV_FMU3    := dist/amc_rov_nav_fmi3.fmu
+NAV_SO      := target/release/libamc_rov_nav.so
+NAV_HEADER  := dist/amc_rov_nav.h
+NAV_HEADER3 := dist/amc_rov_nav_fmi3.h
+NAV_PACKAGE := --model-description nav/modelDescription/modelDescription.xml --resources nav/resources
+.PHONY: bench-nav
+
+$(NAV_SO): FORCE
+	cargo build --release -p amc_rov_nav --lib
+
+$(NAV_FMU): $(NAV_SO) FORCE
+	libs="$$(bash tools/cross/ship.sh amc_rov_nav)" && $(XTASK) package $$libs $(NAV_PACKAGE) --out $(NAV_FMU)
+
+$(NAV_FMU3): $(NAV_SO) FORCE
+	libs="$$(bash tools/cross/ship.sh amc_rov_nav)" && $(XTASK) package $$libs $(NAV_PACKAGE) --fmi-version 3 --out $(NAV_FMU3)
+
+$(NAV_HEADER): FORCE
+	$(XTASK) header --crate-dir nav --package amc_rov_nav --out $(NAV_HEADER)
+
+$(NAV_HEADER3): FORCE
+	$(XTASK) header --crate-dir nav --package amc_rov_nav --fmi-version 3 --out $(NAV_HEADER3)
+
+fmu: $(NAV_FMU) $(NAV_HEADER) $(NAV_FMU3) $(NAV_HEADER3)
+
+check-memory: $(NAV_SO)
+
+bench: bench-nav
+
+bench-nav:
+	cargo bench -p amc_rov_nav --bench step
+
+# --- Sensors in the loop (issue 13; docs/controller.md) -------------------------
+# dist/rov_closed_loop_sensors.ssp: plant -> sensors -> navigation -> controller.
+# missions-sensors: the four missions with true-state and with sensor feedback
+# (fmpy; the sensor loop also with libcosim), rewrites the section of
+# docs/controller.md and docs/img/missions_sensors.png.
+SENSORS_SSP := dist/rov_closed_loop_sensors.ssp
+.PHONY: missions-sensors
+
+$(SENSORS_SSP): $(FMU) $(SENSORS_FMU) $(NAV_FMU) $(PID_FMU) FORCE
+	$(XTASK) ssp --ssd ssp/SystemStructure_sensors.ssd --fmu $(FMU) --fmu $(SENSORS_FMU) --fmu $(NAV_FMU) --fmu $(PID_FMU) --out $(SENSORS_SSP)
+
+fmu: $(SENSORS_SSP)
+
+missions-sensors: fmu $(VENV)/.installed
+	PYTHONPATH=python $(PY) examples/missions_sensors.py --out out/missions_sensors --report docs/controller.md --img docs/img/missions_sensors.png
