@@ -2,7 +2,8 @@
 # The cross-platform tests (`make test-platforms`, part of `make test`):
 #   - per cross target with its toolchain installed (toolchain.sh available):
 #     the C-API suites that load the FMU library (tests/c_api.rs, tests/model_exchange.rs,
-#     tests/abuse.rs, controller/tests/c_api.rs) against the stripped
+#     tests/abuse.rs, controller/tests/c_api.rs, and the c_api suites of the
+#     sensor, navigation and tether FMUs) against the stripped
 #     binaries the FMUs ship (target/ship/<platform>/, via AMC_ROV_SO), and
 #     the state-machine property tests, cross-compiled and run through
 #     cargo's runner (Wine for x86_64-windows, qemu for aarch64-linux);
@@ -76,6 +77,13 @@ for row in "${rows[@]}"; do
         --test c_api --test abuse --test state_machine --test model_exchange --test platforms
     AMC_ROV_SO="$ship/$platform/$controller" \
         run_counted "$platform" --target "$target" -p amc_rov_pid --test c_api
+    # The sensor, navigation and tether FMUs' C-API suites on their shipped
+    # libraries (the tether's seabed test is physics over 3 000 steps: skipped
+    # here as under valgrind).
+    for package in amc_rov_sensors amc_rov_nav amc_rov_tether; do
+        AMC_ROV_SO="$ship/$platform/${plant/amc_rov_iv/$package}" \
+            run_counted "$platform" --target "$target" -p "$package" --test c_api -- --skip the_seabed_holds
+    done
     seconds[$platform]="$(elapsed "$t0")"
 done
 
