@@ -80,6 +80,7 @@ demo: fmu $(VENV)/.installed
 	$(PY) examples/manoeuvres.py --fmu $(FMU) --out out
 	PYTHONPATH=python $(PY) examples/missions.py --ssp $(SSP) --out out/missions
 	PYTHONPATH=python $(PY) examples/missions_sensors.py --out out/missions_sensors
+	PYTHONPATH=python $(PY) examples/missions_tether.py --out out/missions_tether --no-search
 	$(SWEEP_DEMO)
 	$(LINEARIZE) --case surge --out out/linearization/surge
 
@@ -277,3 +278,19 @@ fmu: $(SENSORS_SSP)
 
 missions-sensors: fmu $(VENV)/.installed
 	PYTHONPATH=python $(PY) examples/missions_sensors.py --out out/missions_sensors --report docs/controller.md --img docs/img/missions_sensors.png
+
+# --- The tethered closed loop (issue 14; docs/tether.md) ----------------------
+# dist/rov_closed_loop_tether.ssp: plant + controller + tether. missions-tether:
+# the survey and the station keeping free and on the 20 m tether in 0.2 m/s,
+# the largest survey completed on the tether (Dask), rewrites the section of
+# docs/tether.md and docs/img/tether_missions.png, tether_shape.png.
+TETHER_SSP := dist/rov_closed_loop_tether.ssp
+.PHONY: missions-tether
+
+$(TETHER_SSP): $(FMU) $(PID_FMU) $(TETHER_FMU) FORCE
+	$(XTASK) ssp --ssd ssp/SystemStructure_tether.ssd --fmu $(FMU) --fmu $(PID_FMU) --fmu $(TETHER_FMU) --out $(TETHER_SSP)
+
+fmu: $(TETHER_SSP)
+
+missions-tether: fmu $(VENV)/.installed
+	PYTHONPATH=python $(PY) examples/missions_tether.py --out out/missions_tether --report docs/tether.md --img-dir docs/img

@@ -441,6 +441,18 @@ TETHER_MISSIONS = {
 }
 
 
+def scaled_survey(scale: float) -> Mission:
+    """The lawnmower survey (c) with its legs and their spacing scaled by ``scale`` (area
+    10 s x 6 s m, same depth, same 0.2 m/s cross current) and the stop time scaled with it."""
+    base = MISSIONS["survey"]
+    return Mission(
+        name=f"survey x{scale:g}", title=f"lawnmower survey {10 * scale:g} m x {6 * scale:g} m",
+        plant=dict(base.plant), controller=dict(base.controller),
+        waypoints=[(x * scale, y * scale, z) for x, y, z in base.waypoints],
+        stop_time=base.stop_time * max(scale, 1.0), evaluate_fn=_path_metrics,
+        notes=f"survey (c) scaled by {scale:g}")
+
+
 def tether_start_values(mission: Mission, length: float | None = None) -> dict[str, dict[str, Any]]:
     """Start values for ``dist/rov_closed_loop_tether.ssp``: the mission's, the same current
     for the tether as for the plant, and optionally another tether length."""
@@ -477,7 +489,7 @@ def format_metrics(rows: Mapping[str, Mapping[str, float]]) -> str:
 
 __all__ = ["Mission", "MISSIONS", "run", "run_with_sensors", "sensor_start_values",
            "navigation_errors", "NAV_STATES", "TETHER_MISSIONS", "tether_start_values",
-           "run_with_tether", "settling_time", "overshoot", "steady_state_error",
+           "run_with_tether", "scaled_survey", "settling_time", "overshoot", "steady_state_error",
            "max_abs_error_after", "distance_to_path", "waypoints_reached", "mission_time", "energy",
            "effort", "energy_and_effort", "wrap_angle", "rms", "waypoint_string", "format_metrics",
            "ACCEPTANCE_RADIUS", "ENERGY_DOC", "EFFORT_DOC"]

@@ -1,0 +1,78 @@
+"""The tethered closed loop (issue 14): the survey and the station keeping flown through
+dist/rov_closed_loop_tether.ssp (plant + controller + tether FMU) in a 0.2 m/s current.
+
+* fmpy and libcosim give the same tables, bit for bit;
+* the tether acts on the plant as a force at the stern: the plant's F_ext_* inputs are the
+  tether's outputs one step earlier, and the cable's vehicle end follows the plant's
+  attachment point one step later (the Jacobi exchange);
+* physics: the current's drag on the cable pulls the vehicle downstream, so the tethered
+  vehicle spends more thrust work than the free one on the same mission, and the horizontal
+  pull points downstream on average; the tension stays far below the tether's breaking load.
+
+Run:  .venv/bin/python -m pytest -q tests/python/test_missions_tether.py
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "python"))
+
+from amc_rov import closed_loop  # noqa: E402
+from amc_rov import missions as ms  # noqa: E402
+
+SSP = REPO / "dist" / "rov_closed_loop_tether.ssp"
+FREE = REPO / "dist" / "rov_closed_loop.ssp"
+# Blue Robotics' Fathom tether: breaking strength 350 lbf (the FMU's EA is derived from it)
+BREAKING_LOAD_N = 350 * 4.448
+
+
+@pytest.fixture(scope="module")
+def flights():
+    if not SSP.exists():
+        pytest.fail(f"{SSP} is missing: run `make fmu`")
+    out = {}
+    for name, m in ms.TETHER_MISSIONS.items():
+        out[name] = {"fmpy": ms.run_with_tether(m, str(SSP)),
+                     "libcosim": ms.run_with_tether(m, str(SSP), backend="libcosim"),
+                     "free": ms.run(m, str(FREE))}
+    return out
+
+
+@pytest.mark.parametrize("name", list(ms.TETHER_MISSIONS))
+def test_fmpy_and_libcosim_fly_the_tethered_loop_bit_for_bit(flights, name):
+    a, b = flights[name]["fmpy"], flights[name]["libcosim"]
+    assert list(a.columns) == list(b.columns)
+    diff = closed_loop.max_difference(a, b)
+    assert max(diff.values()) == 0.0, {k: v for k, v in diff.items() if v}
+
+
+@pytest.mark.parametrize("name", list(ms.TETHER_MISSIONS))
+def test_the_cable_end_follows_the_attachment_point_one_step_late(flights, name):
+    t = flights[name]["fmpy"]
+    # node_20 is the vehicle end of the default 20-segment line; it is set from the plant's
+    # att_* read one communication step earlier
+    for c in "ned":
+        assert np.array_equal(t[f"node_20_{c}"].to_numpy()[1:], t[f"att_{c}"].to_numpy()[:-1])
+    # the attachment point is the stern: 0.2 m behind CO along the body x axis
+    arm = np.sqrt((t["att_n"] - t["x"]) ** 2 + (t["att_e"] - t["y"]) ** 2 + (t["att_d"] - t["z"]) ** 2)
+    assert np.max(np.abs(arm - 0.2)) < 1e-12
+
+
+@pytest.mark.parametrize("name", list(ms.TETHER_MISSIONS))
+def test_the_current_on_the_cable_costs_thrust_and_pulls_downstream(flights, name):
+    m = ms.TETHER_MISSIONS[name]
+    t, free = flights[name]["fmpy"], flights[name]["free"]
+    assert np.all(np.isfinite(t["tension_vehicle"]))
+    after = t[t["time"] >= 10.0]
+    assert after["tension_vehicle"].max() < 0.05 * BREAKING_LOAD_N
+    current = np.array([m.plant.get("current_n", 0.0), m.plant.get("current_e", 0.0)])
+    pull = np.array([after["F_ext_n"].mean(), after["F_ext_e"].mean()])
+    assert pull @ current / np.linalg.norm(current) > 0.0, "the mean pull has a downstream component"
+    assert m.evaluate(t)["energy_J"] > m.evaluate(free)["energy_J"]
