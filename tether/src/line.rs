@@ -26,6 +26,11 @@ pub const MAX_SUBSTEPS: usize = 1_000_000;
 /// The fraction of the explicit integrator's stability limit a substep takes
 /// (eq. 12: a safety factor of 2).
 pub const SUBSTEP_SAFETY: f64 = 0.5;
+/// How far (relative to `l`) a segment of the parabolic initial shape may
+/// be from its unstretched length before [`Line::new`] takes the circular
+/// arc instead (eq. 11); the parabola lands to round-off (~10⁻¹⁴) where
+/// it works.
+const SHAPE_TOLERANCE: f64 = 1e-10;
 
 /// A 3-vector in NED \[m, m/s or N\].
 pub type Vec3 = [f64; 3];
@@ -360,14 +365,23 @@ pub struct Line {
 }
 
 impl Line {
-    /// A line in its initial shape between the ends (eq. 11): straight and
-    /// uniformly stretched when the ends are at least `L` apart; otherwise
-    /// on a parabolic sag, in the vertical plane through the ends, towards
-    /// where the wet weight pulls it (down for a sinking line, up for a
-    /// buoyant one), with every segment at its unstretched length `l`, so
-    /// that the line starts without strain near its hanging shape (when
-    /// the ends coincide: a fold of depth `L/2`). Velocities: the ends' at
-    /// the ends, zero elsewhere. `Err` if the properties are invalid.
+    /// A line in its initial shape between the ends (eq. 11), the end nodes
+    /// exactly at the ends:
+    ///
+    /// * ends at least `L` apart (or a single segment): straight and
+    ///   uniformly stretched;
+    /// * otherwise every segment at its unstretched length `l`, in the
+    ///   vertical plane through the ends, bulging towards where the wet
+    ///   weight pulls (down for a sinking or neutral line, up for a buoyant
+    ///   one; north when the ends are vertically aligned): on a parabola
+    ///   when the marching of the segments along it lands on the vehicle
+    ///   end (ends well apart), else on a circular arc of `N` equal chords
+    ///   (ends close together, e.g. a vehicle launched next to its reel).
+    ///   Coincident ends: a full circle in the north-down plane hanging
+    ///   from the point towards the wet weight.
+    ///
+    /// Velocities: the ends' at the ends, zero elsewhere. `Err` if the
+    /// properties are invalid.
     pub fn new(props: LineProperties, ends: &Ends) -> Result<Line, String> {
         props.validate()?;
         let n = props.segments;
@@ -376,7 +390,7 @@ impl Line {
         let along = if span > 0.0 {
             scale(chord, 1.0 / span)
         } else {
-            [0.0, 0.0, 1.0]
+            [1.0, 0.0, 0.0]
         };
         let sink = if props.wet_weight_per_length() < 0.0 {
             -1.0
@@ -398,17 +412,75 @@ impl Line {
             tangents: [[0.0; 3]; MAX_NODES],
             substeps: 0,
         };
-        if span >= props.length {
+        if span >= props.length || n == 1 {
             line.place_even(ends, across, 0.0);
-        } else if span > 1e-9 * props.length {
-            line.place_slack(ends, across, span);
         } else {
-            line.place_even(ends, across, 0.5 * props.length);
+            let landed = span > 1e-9 * props.length && {
+                line.place_slack(ends, across, span);
+                line.unstretched_within(SHAPE_TOLERANCE)
+            };
+            if !landed {
+                line.place_arc(ends, along, across, span);
+            }
         }
+        line.r[0] = ends.top;
+        line.r[n] = ends.vehicle;
         line.v[0] = ends.top_velocity;
         line.v[n] = ends.vehicle_velocity;
         line.evaluate([0.0; 3]);
         Ok(line)
+    }
+
+    /// Whether every node is finite and every segment's length is within
+    /// `tolerance · l` of the unstretched length `l`.
+    fn unstretched_within(&self, tolerance: f64) -> bool {
+        let l = self.props.segment_length();
+        self.r[..=self.props.segments]
+            .windows(2)
+            .all(|w| (norm(sub(w[1], w[0])) - l).abs() <= tolerance * l)
+    }
+
+    /// Places the nodes of eq. 11 on a circular arc of `N` chords of length
+    /// `l` from the top end, in the plane of the unit vectors `along` (the
+    /// chord's direction) and `across` (the bulge), symmetric about the
+    /// chord's bisector: chord `j` points at the angle
+    /// `ψ_j = (N − 1) δ/2 − j δ` from `along` towards `across`, so the chords
+    /// add up to `l sin(N δ/2) / sin(δ/2)` along `along` and nothing across.
+    /// The turn `δ` in `(0, 2π/N]` makes that the span (bisection: the sum
+    /// falls monotonically from `N l` to 0 over that interval; 0, a closed
+    /// regular polygon, for coincident ends). Every chord is `l` by
+    /// construction, for any span below `L`, and no two nodes coincide
+    /// (`N > 2`).
+    fn place_arc(&mut self, ends: &Ends, along: Vec3, across: Vec3, span: f64) {
+        let n = self.props.segments;
+        let l = self.props.segment_length();
+        let half_n = 0.5 * n as f64;
+        let target = span / l;
+        let chords = |delta: f64| (half_n * delta).sin() / (0.5 * delta).sin();
+        let (mut low, mut high) = (0.0, 2.0 * std::f64::consts::PI / n as f64);
+        for _ in 0..200 {
+            let mid = 0.5 * (low + high);
+            if mid <= low || mid >= high {
+                break;
+            }
+            if chords(mid) > target {
+                low = mid;
+            } else {
+                high = mid;
+            }
+        }
+        let delta = 0.5 * (low + high);
+        let first = 0.5 * (n as f64 - 1.0) * delta;
+        let mut at = ends.top;
+        self.r[0] = at;
+        for (j, node) in self.r.iter_mut().enumerate().take(n + 1).skip(1) {
+            let psi = first - (j - 1) as f64 * delta;
+            at = add(
+                at,
+                add(scale(along, l * psi.cos()), scale(across, l * psi.sin())),
+            );
+            *node = at;
+        }
     }
 
     /// The point of the parabola of eq. 11 at parameter `u` (0 at the top,
@@ -465,9 +537,8 @@ impl Line {
         self.r[self.props.segments] = ends.vehicle;
     }
 
-    /// Places the nodes evenly on the parabola's parameter (a straight,
-    /// uniformly stretched line for sag 0; the fallback when the ends
-    /// coincide).
+    /// Places the nodes evenly on the parabola's parameter (used with sag 0:
+    /// a straight, uniformly stretched line).
     fn place_even(&mut self, ends: &Ends, across: Vec3, amplitude: f64) {
         let n = self.props.segments;
         for (i, node) in self.r.iter_mut().enumerate().take(n + 1) {
