@@ -449,8 +449,9 @@ impl Line {
     /// The turn `δ` in `(0, 2π/N]` makes that the span (bisection: the sum
     /// falls monotonically from `N l` to 0 over that interval; 0, a closed
     /// regular polygon, for coincident ends). Every chord is `l` by
-    /// construction, for any span below `L`, and no two nodes coincide
-    /// (`N > 2`).
+    /// construction, for any span below `L`, and the nodes are distinct
+    /// points of one circle (but for the two ends when they coincide, and
+    /// the fold of `N = 2`).
     fn place_arc(&mut self, ends: &Ends, along: Vec3, across: Vec3, span: f64) {
         let n = self.props.segments;
         let l = self.props.segment_length();
