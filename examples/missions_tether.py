@@ -45,14 +45,21 @@ BEGIN = "<!-- tethered-missions:begin -->"
 END = "<!-- tethered-missions:end -->"
 
 
-def tension_stats(table, t_from: float = 10.0) -> dict[str, float]:
-    """Tension at the vehicle end after the first ``t_from`` s (the cable settling from its
-    initial shape): mean, max, and the largest horizontal pull on the vehicle."""
-    after = table[table["time"] >= t_from]
+def tension_stats(table, t_to: float, t_from: float = 10.0) -> dict[str, float]:
+    """Tension at the vehicle end from ``t_from`` s (the cable settling from its initial
+    shape) to ``t_to`` (the end of the mission): mean, max, and the largest horizontal pull."""
+    after = table[(table["time"] >= t_from) & (table["time"] <= t_to)]
     horizontal = np.hypot(after["F_ext_n"], after["F_ext_e"])
     return {"tension_mean_N": float(after["tension_vehicle"].mean()),
             "tension_max_N": float(after["tension_vehicle"].max()),
             "horizontal_pull_max_N": float(horizontal.max())}
+
+
+def mission_end(m, table) -> float:
+    """The last waypoint's time for a survey (afterwards the vehicle drifts: no station
+    keeping), the stop time otherwise."""
+    end = m.evaluate(table).get("mission_time_s", math.nan) if m.controller.get("station_keeping") == 0 else math.nan
+    return end if math.isfinite(end) else float(table["time"].iloc[-1])
 
 
 def survey_completes(scale: float, ssp: str) -> dict[str, float]:
@@ -71,7 +78,7 @@ def survey_completes(scale: float, ssp: str) -> dict[str, float]:
             "waypoints_reached": metrics["waypoints_reached"], "waypoints": metrics["waypoints"],
             "mission_time_s": metrics["mission_time_s"],
             "cross_track_rms_m": metrics["cross_track_rms_m"],
-            "tension_max_N": float(table["tension_vehicle"][table["time"] >= 10.0].max())}
+            "tension_max_N": tension_stats(table, mission_end(m, table))["tension_max_N"]}
 
 
 def largest_survey(ssp: str, workers: int, grid: list[float], refinements: int) -> dict:
@@ -100,6 +107,21 @@ def largest_survey(ssp: str, workers: int, grid: list[float], refinements: int) 
     runs.sort(key=lambda r: r["scale"])
     return {"runs": runs, "largest_completed_scale": lo, "first_failing_scale": hi,
             "largest_area_m2": None if lo is None else 60.0 * lo * lo}
+
+
+def taut_phase(ssp: str, steps=(0.02, 0.005), t_from: float = 270.0) -> list[dict]:
+    """The survey flown on past its last waypoint, at two communication steps: the tension at
+    the vehicle once the drifting vehicle has pulled the tether taut (from ``t_from``)."""
+    import dataclasses
+
+    out = []
+    for h in steps:
+        m = dataclasses.replace(ms.TETHER_MISSIONS["survey"], step_size=h)
+        ten = ms.run_with_tether(m, ssp)
+        late = ten[ten["time"] >= t_from]["tension_vehicle"].to_numpy()
+        out.append({"step_s": h, "mean_N": float(late.mean()), "std_N": float(late.std()),
+                    "max_N": float(late.max())})
+    return out
 
 
 def fmt(v) -> str:
@@ -169,7 +191,7 @@ def plot_shape(table, segments: int, out: Path, title: str) -> None:
     plt.close(fig)
 
 
-def report(results: dict, search: dict | None, imgs: tuple[str, str]) -> str:
+def report(results: dict, search: dict | None, imgs: tuple[str, str], taut: list[dict]) -> str:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True,
                             text=True).stdout.strip() or "unknown"
     lines = [BEGIN, "",
@@ -179,10 +201,25 @@ def report(results: dict, search: dict | None, imgs: tuple[str, str]) -> str:
              f"commit `{commit}`). `dist/rov_closed_loop_tether.ssp` adds this FMU to the plant and "
              "the controller: the plant's attachment point (the stern, att = (−0.2, 0, 0) m) drives the "
              "cable's vehicle end, the cable's force comes back into `F_ext_*`; the top end is fixed "
-             "0.2 m below the surface above the launch point; 20 m of the default tether; the cable "
-             "feels the same current as the vehicle. Each connection crosses one communication step "
-             "(Jacobi, 20 ms). Tensions are taken after the first 10 s (the cable settling from its "
-             "initial shape).", "",
+             "0.2 m below the surface above the launch point; 20 m of the default tether made slightly "
+             "heavy (0.05 kg/m, wet weight +0.045 N/m: the FMU has no free surface, so its buoyant "
+             "default line would float up out of the water); the cable feels the same current as "
+             "the vehicle. Each connection crosses one communication step "
+             "(Jacobi, 20 ms). Tensions are taken from 10 s (the cable settling from its initial "
+             "shape, a circular arc of unstretched segments when the ends are close) to the end of "
+             "the mission (the survey's last waypoint).", "",
+             "After the survey's last waypoint the controller stops and the vehicle drifts with the "
+             "current until the tether is taut (about 265 s), then hangs on it. A taut cable is a "
+             "stiff spring (EA/L = 2.5 kN/m against ~8 kg of vehicle and added mass: period about "
+             "0.36 s), and the Jacobi exchange holds its force for a whole communication step, so "
+             "at 20 ms the coupling chatters. The same flight from 270 s:", "",
+             "| communication step | tension mean [N] | standard deviation [N] | max [N] |",
+             "|---|---|---|---|"] + [
+             f"| {r['step_s'] * 1000:g} ms | {r['mean_N']:.3g} | {r['std_N']:.3g} | {r['max_N']:.3g} |"
+             for r in taut] + ["",
+             "The mean (the current's drag on vehicle and cable) is the same; the oscillation is "
+             "the explicit coupling's, and goes away at 5 ms: fly taut-tether phases with a shorter "
+             "communication step.", "",
              f"![Tethered and free missions, tension]({imgs[0]})", "",
              f"![Side view of the cable during the survey]({imgs[1]})", ""]
     for name, r in results.items():
@@ -215,6 +252,16 @@ def report(results: dict, search: dict | None, imgs: tuple[str, str]) -> str:
             lines += ["", f"**Largest survey completed: s = {lo:.3g}, {10 * lo:.1f} m × {6 * lo:.1f} m = "
                           f"{60 * lo * lo:.0f} m²**" + (f"; s = {hi:.3g} fails." if hi is not None else
                                                          " (no failing scale in the grid).")]
+            # The reach: the far corner (10 s, 6 s, 1.5) must come within the acceptance radius
+            # (0.5 m) of CO, with CO 0.2 m ahead of the tether's attachment point and the cable
+            # at most its length L = 20 m from the top end (0, 0, 0.2).
+            reach = math.sqrt(((20.0 + 0.2 + ms.ACCEPTANCE_RADIUS) ** 2 - 1.3 ** 2) / 136.0)
+            lines += ["", f"For comparison, the tether's reach alone: the far corner (10 s, 6 s) at 1.5 m "
+                          f"depth is within {ms.ACCEPTANCE_RADIUS:g} m of a CO that is 0.2 m ahead of the "
+                          f"end of a straight 20 m cable from the top end for s ≤ {reach:.3f}. The search "
+                          "brackets the limit at that geometric bound: in 0.2 m/s the cable's drag "
+                          "does not stop the survey, its length does (the last completing runs end with "
+                          "the cable pulled taut, hence their peak tension)."]
         lines.append("")
     lines.append(END)
     return "\n".join(lines)
@@ -249,7 +296,7 @@ def main(argv=None) -> int:
         other = ms.run_with_tether(m, args.tether, backend="libcosim")
         r = {"mission": m, "free": free, "tether": tether,
              "metrics_free": m.evaluate(free), "metrics_tether": m.evaluate(tether),
-             "tension": tension_stats(tether),
+             "tension": tension_stats(tether, mission_end(m, tether)),
              "max_difference": max(closed_loop.max_difference(tether, other).values())}
         results[name] = r
         mdir = out / name
@@ -286,7 +333,8 @@ def main(argv=None) -> int:
         doc = Path(args.report)
         text = doc.read_text()
         rel = lambda p: str(Path(p).resolve().relative_to(doc.resolve().parent))  # noqa: E731
-        section = report(results, search, (rel(mission_png), rel(shape_png)))
+        taut = taut_phase(args.tether)
+        section = report(results, search, (rel(mission_png), rel(shape_png)), taut)
         if BEGIN in text and END in text:
             text = text[:text.index(BEGIN)] + section + text[text.index(END) + len(END):]
         else:

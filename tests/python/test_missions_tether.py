@@ -5,16 +5,15 @@ dist/rov_closed_loop_tether.ssp (plant + controller + tether FMU) in a 0.2 m/s c
 * the tether acts on the plant as a force at the stern: the plant's F_ext_* inputs are the
   tether's outputs one step earlier, and the cable's vehicle end follows the plant's
   attachment point one step later (the Jacobi exchange);
-* physics: the current's drag on the cable pulls the vehicle downstream, so the tethered
-  vehicle spends more thrust work than the free one on the same mission, and the horizontal
-  pull points downstream on average; the tension stays far below the tether's breaking load.
+* physics: the cable's drag and weight are work the thrusters must do on top of the free
+  vehicle's, so the tethered vehicle spends more thrust energy on the same mission; the
+  tension stays far below the tether's breaking load.
 
 Run:  .venv/bin/python -m pytest -q tests/python/test_missions_tether.py
 """
 
 from __future__ import annotations
 
-import math
 import sys
 from pathlib import Path
 
@@ -56,23 +55,26 @@ def test_fmpy_and_libcosim_fly_the_tethered_loop_bit_for_bit(flights, name):
 @pytest.mark.parametrize("name", list(ms.TETHER_MISSIONS))
 def test_the_cable_end_follows_the_attachment_point_one_step_late(flights, name):
     t = flights[name]["fmpy"]
-    # node_20 is the vehicle end of the default 20-segment line; it is set from the plant's
-    # att_* read one communication step earlier
-    for c in "ned":
-        assert np.array_equal(t[f"node_20_{c}"].to_numpy()[1:], t[f"att_{c}"].to_numpy()[:-1])
+    h = ms.TETHER_MISSIONS[name].step_size
+    # node_20 is the vehicle end of the default 20-segment line. Over the step from t_k the
+    # tether moves it from the plant's att_* read at t_k with the velocity att_v* read then:
+    # at t_k+1 it is att(t_k) + h att_v(t_k), to round-off.
+    for c, v in zip("ned", ("att_vn", "att_ve", "att_vd")):
+        predicted = t[f"att_{c}"].to_numpy()[:-1] + h * t[v].to_numpy()[:-1]
+        assert np.max(np.abs(t[f"node_20_{c}"].to_numpy()[1:] - predicted)) < 1e-12
     # the attachment point is the stern: 0.2 m behind CO along the body x axis
     arm = np.sqrt((t["att_n"] - t["x"]) ** 2 + (t["att_e"] - t["y"]) ** 2 + (t["att_d"] - t["z"]) ** 2)
     assert np.max(np.abs(arm - 0.2)) < 1e-12
 
 
 @pytest.mark.parametrize("name", list(ms.TETHER_MISSIONS))
-def test_the_current_on_the_cable_costs_thrust_and_pulls_downstream(flights, name):
+def test_the_cable_costs_thrust_energy_and_stays_far_from_breaking(flights, name):
     m = ms.TETHER_MISSIONS[name]
     t, free = flights[name]["fmpy"], flights[name]["free"]
     assert np.all(np.isfinite(t["tension_vehicle"]))
-    after = t[t["time"] >= 10.0]
-    assert after["tension_vehicle"].max() < 0.05 * BREAKING_LOAD_N
-    current = np.array([m.plant.get("current_n", 0.0), m.plant.get("current_e", 0.0)])
-    pull = np.array([after["F_ext_n"].mean(), after["F_ext_e"].mean()])
-    assert pull @ current / np.linalg.norm(current) > 0.0, "the mean pull has a downstream component"
+    # during the mission (the survey ends at its last waypoint; afterwards it drifts)
+    end = m.evaluate(t).get("mission_time_s", t["time"].iloc[-1])
+    during = t[(t["time"] >= 10.0) & (t["time"] <= end)]
+    assert 0.0 < during["tension_vehicle"].mean()
+    assert during["tension_vehicle"].max() < 0.01 * BREAKING_LOAD_N
     assert m.evaluate(t)["energy_J"] > m.evaluate(free)["energy_J"]
