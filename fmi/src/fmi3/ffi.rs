@@ -51,7 +51,11 @@ unsafe fn entry<M: Model>(
     }));
     match result {
         Ok(status) => status,
-        Err(payload) => {
+        // Reporting the panic (marking the instance failed, logging, dropping
+        // the payload) runs under a guard of its own: a second panic there
+        // must not unwind into the importer either. Its payload is leaked, not
+        // dropped, since dropping it could panic again.
+        Err(payload) => catch_unwind(AssertUnwindSafe(move || {
             let what = payload
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
@@ -59,11 +63,17 @@ unsafe fn entry<M: Model>(
                 .unwrap_or_else(|| "unknown".to_string());
             // SAFETY: as above; the closure that borrowed the instance has
             // returned (by unwinding), so this is the only reference.
-            match unsafe { ptr.as_mut() } {
+            let status = match unsafe { ptr.as_mut() } {
                 Some(inst) => inst.fail(call, &format!("internal error (caught panic: {what})")),
                 None => fmi3Error,
-            }
-        }
+            };
+            drop(payload);
+            status
+        }))
+        .unwrap_or_else(|second| {
+            std::mem::forget(second);
+            fmi3Error
+        }),
     }
 }
 

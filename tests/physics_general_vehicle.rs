@@ -1,0 +1,394 @@
+//! The plant's equations of motion on a general vehicle, against an
+//! independent formulation (issue 15).
+//!
+//! Every other physics test uses the default vehicle, whose CO is at G and
+//! whose inertia tensor is diagonal: a sign error in the parallel-axis term,
+//! in the `r_g` terms of `C_RB`, in a product of inertia, in the current term
+//! or in the Munk coupling of `C_A` would go unseen there. Here the vehicle is
+//! a cluster of point masses (so `m`, `r_g` and the inertia tensor about G,
+//! products included, follow from their definitions), with CB away from G,
+//! tilted thrusters at asymmetric positions, one of them without lag, and a
+//! 3-D current. The reference is written from first principles, not from the
+//! plant's matrices:
+//!
+//! * rigid body: Newton–Euler at the centre of gravity,
+//!   `m (v̇_G + ω × v_G) = F`, `I_G ω̇ + ω × I_G ω = M_O − r_g × F`, with the
+//!   ground velocity of G `v_G = v + ω × r_g` (the plant uses Fossen's
+//!   matrix form about CO with the relative velocity, eq. 3.44/3.60 and
+//!   Property 8.1);
+//! * added mass: Kirchhoff's equations for the fluid kinetic energy
+//!   `T_A = ½ ν_rᵀ A ν_r`: `f = −(d/dt ∂T/∂v_r + ω × ∂T/∂v_r)`,
+//!   `n = −(d/dt ∂T/∂ω + ω × ∂T/∂ω + v_r × ∂T/∂v_r)` (the plant uses
+//!   the matrix `C_A` of Fossen eq. 6.43);
+//! * gravity at G and buoyancy at CB as NED vectors rotated into the body
+//!   frame by `Rᵀ`, `R = R_z(ψ) R_y(θ) R_x(φ)` multiplied out here;
+//! * the current: `ν_r = ν − [Rᵀ v_c; 0]` and, since `v_c` is constant in
+//!   NED, `d/dt (Rᵀ v_c) = −ω × Rᵀ v_c` in the body frame.
+//!
+//! The accelerations enter the reference linearly (the added-mass force
+//! depends on them), so they are found by solving the 6×6 linear system
+//! built column by column from the residual.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::field_reassign_with_default,
+    clippy::needless_range_loop,
+    missing_docs
+)]
+
+use amc_rov_iv::physics::vehicle::{HeldInputs, StateVector, Vehicle, NU, POS, QUAT, THRUST};
+use amc_rov_iv::plant::Plant;
+use amc_rov_iv::variables::{Input, Output, OutputValues, Param, Parameters, RealVar};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector4, Vector6};
+
+/// Point masses `(mass [kg], position from CO [m])` of the test vehicle:
+/// about the default vehicle's mass, with G off CO on all three axes and an
+/// inertia tensor with all three products non-zero.
+const BODY: [(f64, [f64; 3]); 5] = [
+    (4.0, [0.15, 0.02, 0.03]),
+    (3.0, [-0.20, 0.10, 0.06]),
+    (2.5, [0.05, -0.18, 0.08]),
+    (1.5, [-0.05, 0.04, -0.12]),
+    (1.0, [0.25, -0.08, 0.10]),
+];
+
+/// Mass, centre of gravity and inertia tensor about G from the definitions
+/// `m = Σ m_k`, `r_g = Σ m_k ρ_k / m`, `I_G = Σ m_k (|s_k|² I₃ − s_k s_kᵀ)`
+/// with `s_k = ρ_k − r_g`.
+fn body_properties() -> (f64, Vector3<f64>, Matrix3<f64>) {
+    let m: f64 = BODY.iter().map(|(mk, _)| mk).sum();
+    let r_g = BODY
+        .iter()
+        .map(|(mk, r)| Vector3::from(*r) * *mk)
+        .sum::<Vector3<f64>>()
+        / m;
+    let i_g = BODY
+        .iter()
+        .map(|(mk, r)| {
+            let s = Vector3::from(*r) - r_g;
+            (Matrix3::identity() * s.norm_squared() - s * s.transpose()) * *mk
+        })
+        .sum::<Matrix3<f64>>();
+    (m, r_g, i_g)
+}
+
+/// The general vehicle's parameters. The products of inertia are given as
+/// Fossen defines them, `I_xy = ∫ x y dm` about G (so the tensor's
+/// off-diagonal elements are their negatives).
+fn general() -> Parameters {
+    let (m, r_g, _) = body_properties();
+    let mut p = Parameters::default();
+    p.m = m;
+    p.x_g = r_g.x;
+    p.y_g = r_g.y;
+    p.z_g = r_g.z;
+    let moment = |f: &dyn Fn(&Vector3<f64>) -> f64| -> f64 {
+        BODY.iter()
+            .map(|(mk, r)| mk * f(&(Vector3::from(*r) - r_g)))
+            .sum()
+    };
+    p.I_x = moment(&|s| s.y * s.y + s.z * s.z);
+    p.I_y = moment(&|s| s.x * s.x + s.z * s.z);
+    p.I_z = moment(&|s| s.x * s.x + s.y * s.y);
+    p.I_xy = moment(&|s| s.x * s.y);
+    p.I_xz = moment(&|s| s.x * s.z);
+    p.I_yz = moment(&|s| s.y * s.z);
+    // 2 % positively buoyant, CB above G and off the centre line.
+    p.volume = 1.02 * m / p.rho;
+    p.x_b = -0.01;
+    p.y_b = 0.015;
+    p.z_b = -0.02;
+    // Distinct added masses in every degree of freedom (Munk moments).
+    p.X_udot = -3.1;
+    p.Y_vdot = -9.7;
+    p.Z_wdot = -12.3;
+    p.K_pdot = -0.21;
+    p.M_qdot = -0.43;
+    p.N_rdot = -0.37;
+    // Tilted thrusters at asymmetric positions; thruster 3 without lag.
+    let t = [
+        [0.30, 0.12, 0.05, 1.0, 0.2, -0.1, 0.5],
+        [-0.10, -0.18, 0.02, 0.9, -0.3, 0.25, 0.35],
+        [0.05, 0.03, -0.10, 0.1, 0.15, 1.0, 0.0],
+    ];
+    for (vars, t) in amc_rov_iv::physics::vehicle::THRUSTER_PARAMS.iter().zip(t) {
+        for (k, value) in t.iter().take(6).enumerate() {
+            *p.get_mut(vars[k]) = *value;
+        }
+        *p.get_mut(vars[9]) = t[6];
+    }
+    p
+}
+
+/// The pose, velocity and thrust states of the comparison: all non-zero.
+fn start() -> OutputValues {
+    OutputValues {
+        x: 1.0,
+        y: -2.0,
+        z: 3.0,
+        phi: 0.3,
+        theta: -0.4,
+        psi: 2.1,
+        u: 0.45,
+        v: -0.2,
+        w: 0.15,
+        p: 0.3,
+        q: -0.25,
+        r: 0.4,
+        T1: 6.0,
+        T2: -3.0,
+        T3: 0.0,
+    }
+}
+
+/// Voltages and current of the comparison (thruster 2 in reverse).
+const VOLTAGES: [f64; 3] = [8.0, -5.0, 4.0];
+const CURRENT: [f64; 3] = [0.3, -0.2, 0.1];
+
+/// `R = R_z(ψ) R_y(θ) R_x(φ)`, the product of the three elementary rotations.
+fn rotation(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {
+    let (sf, cf) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    let (ss, cs) = psi.sin_cos();
+    let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, cf, -sf, 0.0, sf, cf);
+    let ry = Matrix3::new(ct, 0.0, st, 0.0, 1.0, 0.0, -st, 0.0, ct);
+    let rz = Matrix3::new(cs, -ss, 0.0, ss, cs, 0.0, 0.0, 0.0, 1.0);
+    rz * ry * rx
+}
+
+/// Steady thrust of thruster `i` for voltage `u` (paper Fig. 4: gain per
+/// side, limit `u_max`).
+fn steady_thrust(p: &Parameters, i: usize, u: f64) -> f64 {
+    let vars = amc_rov_iv::physics::vehicle::THRUSTER_PARAMS[i];
+    let (k_fwd, k_rev, u_max) = (p.get(vars[6]), p.get(vars[7]), p.get(vars[8]));
+    let u = u.clamp(-u_max, u_max);
+    if u >= 0.0 {
+        k_fwd * u
+    } else {
+        k_rev * u
+    }
+}
+
+/// The reference accelerations `[v̇; ω̇]` (body-frame derivatives of the
+/// ground velocity) from Newton–Euler at G and Kirchhoff's added mass.
+fn reference_acceleration(
+    p: &Parameters,
+    s: &OutputValues,
+    thrust: [f64; 3],
+    current_ned: Vector3<f64>,
+) -> Vector6<f64> {
+    let (m, r_g, i_g) = body_properties();
+    let rot = rotation(s.phi, s.theta, s.psi);
+    let v = Vector3::new(s.u, s.v, s.w);
+    let w = Vector3::new(s.p, s.q, s.r);
+    let c_b = rot.transpose() * current_ned;
+    let v_r = v - c_b;
+    // Gravity at G, buoyancy at CB, NED "down" seen in the body frame.
+    let down = rot.transpose() * Vector3::new(0.0, 0.0, 1.0);
+    let weight = m * p.g;
+    let buoyancy = p.rho * p.g * p.volume;
+    let r_b = Vector3::new(p.x_b, p.y_b, p.z_b);
+    let mut f_ext = down * (weight - buoyancy);
+    let mut m_ext = r_g.cross(&(down * weight)) - r_b.cross(&(down * buoyancy));
+    // Thrusters: force along the unit direction, moment about CO.
+    for (i, vars) in amc_rov_iv::physics::vehicle::THRUSTER_PARAMS
+        .iter()
+        .enumerate()
+    {
+        let pos = Vector3::new(p.get(vars[0]), p.get(vars[1]), p.get(vars[2]));
+        let dir = Vector3::new(p.get(vars[3]), p.get(vars[4]), p.get(vars[5])).normalize();
+        f_ext += dir * thrust[i];
+        m_ext += pos.cross(&(dir * thrust[i]));
+    }
+    // Damping of the relative velocity, degree by degree.
+    let nu_r = [v_r.x, v_r.y, v_r.z, w.x, w.y, w.z];
+    let lin = [p.X_u, p.Y_v, p.Z_w, p.K_p, p.M_q, p.N_r];
+    let quad = [p.X_uu, p.Y_vv, p.Z_ww, p.K_pp, p.M_qq, p.N_rr];
+    let damp: Vec<f64> = (0..6)
+        .map(|k| (lin[k] + quad[k] * nu_r[k].abs()) * nu_r[k])
+        .collect();
+    f_ext += Vector3::new(damp[0], damp[1], damp[2]);
+    m_ext += Vector3::new(damp[3], damp[4], damp[5]);
+    // Added mass: A = −diag(X_u̇, …); momenta ∂T/∂v_r, ∂T/∂ω.
+    let a_lin = Matrix3::from_diagonal(&Vector3::new(-p.X_udot, -p.Y_vdot, -p.Z_wdot));
+    let a_rot = Matrix3::from_diagonal(&Vector3::new(-p.K_pdot, -p.M_qdot, -p.N_rdot));
+    let p_lin = a_lin * v_r;
+    let p_rot = a_rot * w;
+    let v_g = v + w.cross(&r_g);
+
+    // Residual of the equations of motion for trial accelerations a.
+    let residual = |a: &Vector6<f64>| -> Vector6<f64> {
+        let v_dot = Vector3::new(a[0], a[1], a[2]);
+        let w_dot = Vector3::new(a[3], a[4], a[5]);
+        let v_r_dot = v_dot + w.cross(&c_b);
+        let f_added = -(a_lin * v_r_dot + w.cross(&p_lin));
+        let n_added = -(a_rot * w_dot + w.cross(&p_rot) + v_r.cross(&p_lin));
+        let f = f_ext + f_added;
+        let n_o = m_ext + n_added;
+        let v_g_dot = v_dot + w_dot.cross(&r_g);
+        let newton = (v_g_dot + w.cross(&v_g)) * m - f;
+        let euler = i_g * w_dot + w.cross(&(i_g * w)) - (n_o - r_g.cross(&f));
+        Vector6::new(newton.x, newton.y, newton.z, euler.x, euler.y, euler.z)
+    };
+    let r0 = residual(&Vector6::zeros());
+    let mut jac = Matrix6::zeros();
+    for k in 0..6 {
+        let col = residual(&Vector6::from_fn(|i, _| if i == k { 1.0 } else { 0.0 })) - r0;
+        jac.set_column(k, &col);
+    }
+    jac.lu().solve(&(-r0)).expect("regular")
+}
+
+fn plant_vehicle(p: &Parameters) -> Vehicle {
+    Vehicle::new(p).unwrap().0
+}
+
+/// The state and held inputs of the comparison, and the thrust each
+/// thruster delivers (lag states for 1 and 2, the steady thrust for 3).
+fn comparison_point(p: &Parameters, v: &Vehicle) -> (StateVector, HeldInputs, [f64; 3]) {
+    let s = start();
+    let x = v.initial_state(&s);
+    let held = v.hold_inputs(VOLTAGES, Vector3::from(CURRENT));
+    let delivered = [s.T1, s.T2, steady_thrust(p, 2, VOLTAGES[2])];
+    (x, held, delivered)
+}
+
+fn assert_close(what: &str, got: f64, want: f64, tol: f64) {
+    assert!(
+        (got - want).abs() <= tol * (1.0 + want.abs()),
+        "{what}: plant {got}, reference {want}"
+    );
+}
+
+#[test]
+fn general_vehicle_accelerations_equal_newton_euler_at_g_with_kirchhoff_added_mass() {
+    let p = general();
+    let v = plant_vehicle(&p);
+    let (x, held, delivered) = comparison_point(&p, &v);
+    let want = reference_acceleration(&p, &start(), delivered, Vector3::from(CURRENT));
+    // Every term of the reference contributes well above the round-off the
+    // comparison allows (1e-12 relative).
+    assert!(want.amax() > 0.1, "a trivial test point: {want:?}");
+    for (name, dx) in [
+        ("co-simulation", v.derivative(&x, &held)),
+        ("model exchange", v.derivative_model_exchange(&x, &held)),
+    ] {
+        for k in 0..6 {
+            assert_close(&format!("{name} ν̇[{k}]"), dx[NU + k], want[k], 1e-12);
+        }
+    }
+}
+
+#[test]
+fn general_vehicle_kinematics_and_thrust_lag_rates() {
+    let p = general();
+    let v = plant_vehicle(&p);
+    let (x, held, _) = comparison_point(&p, &v);
+    let s = start();
+    let dx = v.derivative(&x, &held);
+    // ṗ = R v with R the product of the elementary rotations.
+    let pos_rate = rotation(s.phi, s.theta, s.psi) * Vector3::new(s.u, s.v, s.w);
+    for k in 0..3 {
+        assert_close("ṗ", dx[POS + k], pos_rate[k], 1e-13);
+    }
+    // q̇ = ½ q ⊗ [0; ω] (Hamilton product, scalar first).
+    let q: Vector4<f64> = x.fixed_rows::<4>(QUAT).into_owned();
+    let (eta, eps) = (q[0], Vector3::new(q[1], q[2], q[3]));
+    let w = Vector3::new(s.p, s.q, s.r);
+    let eps_rate = (w * eta + eps.cross(&w)) * 0.5;
+    assert_close("η̇", dx[QUAT], -0.5 * eps.dot(&w), 1e-13);
+    for k in 0..3 {
+        assert_close("ε̇", dx[QUAT + 1 + k], eps_rate[k], 1e-13);
+    }
+    // Ṫ = (T_ss − T)/τ for the lagged thrusters, 0 for the one without lag.
+    let lag = [(s.T1, 0), (s.T2, 1)];
+    for (t, i) in lag {
+        let tau = p.get(amc_rov_iv::physics::vehicle::THRUSTER_PARAMS[i][9]);
+        let want = (steady_thrust(&p, i, VOLTAGES[i]) - t) / tau;
+        assert_close("Ṫ", dx[THRUST + i], want, 1e-13);
+    }
+    assert_eq!(dx[THRUST + 2], 0.0);
+}
+
+#[test]
+fn inertia_products_follow_the_definition_about_co() {
+    // The parallel-axis theorem I_O = I_G − m S(r_g)² against the tensor of
+    // the point masses taken directly about CO, Σ m_k (|ρ_k|² I₃ − ρ_k ρ_kᵀ).
+    let p = general();
+    let direct = BODY
+        .iter()
+        .map(|(mk, r)| {
+            let r = Vector3::from(*r);
+            (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * *mk
+        })
+        .sum::<Matrix3<f64>>();
+    let io = amc_rov_iv::physics::rigid_body::inertia_about_co(&p);
+    assert!((io - direct).amax() < 1e-14, "{io} vs {direct}");
+    // The total mass matrix's rotational block is that tensor plus M_A.
+    let v = plant_vehicle(&p);
+    let m = v.mass_matrix();
+    for i in 0..3 {
+        for j in 0..3 {
+            let added = if i == j {
+                [-p.K_pdot, -p.M_qdot, -p.N_rdot][i]
+            } else {
+                0.0
+            };
+            assert!((m[(3 + i, 3 + j)] - direct[(i, j)] - added).abs() < 1e-14);
+        }
+    }
+}
+
+#[test]
+fn at_rest_in_a_current_equals_moving_against_still_water() {
+    // Relative motion: ν = [v; ω] in a current c_b (body frame) has the same
+    // hydrodynamic forces as ν' = [v − c_b; ω] in still water, so
+    // ν̇ = ν̇'_still − ω × c_b (the current term −S(ω) Rᵀ v_c; Fossen
+    // Property 8.1 makes the rigid-body terms agree as well).
+    let p = general();
+    let v = plant_vehicle(&p);
+    let (x, held, _) = comparison_point(&p, &v);
+    let s = start();
+    let c_b = rotation(s.phi, s.theta, s.psi).transpose() * Vector3::from(CURRENT);
+    let mut x_still = x;
+    for k in 0..3 {
+        x_still[NU + k] -= c_b[k];
+    }
+    let still = HeldInputs {
+        current_ned: Vector3::zeros(),
+        ..held
+    };
+    let dx = v.derivative(&x, &held);
+    let dx_still = v.derivative(&x_still, &still);
+    let w = Vector3::new(s.p, s.q, s.r);
+    let term = -w.cross(&c_b);
+    assert!(term.amax() > 0.05, "the current term is not exercised");
+    for k in 0..3 {
+        assert_close("ν̇ linear", dx[NU + k], dx_still[NU + k] + term[k], 1e-12);
+    }
+    for k in 3..6 {
+        assert_close("ν̇ angular", dx[NU + k], dx_still[NU + k], 1e-12);
+    }
+}
+
+#[test]
+fn unlagged_thrust_state_is_the_steady_thrust_when_a_lag_is_switched_on() {
+    // A thruster without lag delivers T_ss(u) at once; its state must hold
+    // that value, so that giving it a time constant later continues from the
+    // thrust it delivers (no jump of the output to the start value).
+    let mut plant = Plant::new();
+    plant.set(RealVar::Param(Param::t1_tau), 0.0).unwrap();
+    plant.set(RealVar::Input(Input::u1), 6.0).unwrap();
+    plant.initialize(None).unwrap();
+    let p = *plant.parameters();
+    let first = steady_thrust(&p, 0, 6.0);
+    assert!(first.abs() > 1.0);
+    assert_eq!(plant.get(RealVar::Output(Output::T1)), first);
+    plant.step(0.0, 0.1).unwrap();
+    plant.set(RealVar::Input(Input::u1), -4.0).unwrap();
+    plant.step(0.1, 0.1).unwrap();
+    let settled = steady_thrust(&p, 0, -4.0);
+    plant.set(RealVar::Param(Param::t1_tau), 0.5).unwrap();
+    assert_eq!(plant.get(RealVar::Output(Output::T1)), settled);
+}
