@@ -172,3 +172,32 @@ ARM_COMPAT := dist/aarch64-linux64
 fmu-aarch64-linux64: fmu
 	$(XTASK) package --aarch64-in-linux64 --lib aarch64-linux=target/ship/aarch64-linux/libamc_rov_iv.so --lib win64=target/ship/x86_64-windows/amc_rov_iv.dll --out $(ARM_COMPAT)/amc_rov_iv.fmu
 	$(XTASK) package --aarch64-in-linux64 --lib aarch64-linux=target/ship/aarch64-linux/libamc_rov_pid.so --lib win64=target/ship/x86_64-windows/amc_rov_pid.dll --model-description controller/modelDescription/modelDescription.xml --resources controller/resources --out $(ARM_COMPAT)/amc_rov_pid.fmu
+
+# --- Mutation testing (issue 15; docs/reliability.md "Mutation testing") ---
+# make mutants: installs the pinned cargo-mutants and mutates the physics
+# (src/physics/), the plant (src/plant.rs), its FMI glue (src/fmu.rs) and the
+# shared FMI layer (fmi/src/) one mutant at a time (-j 1: a 2-core machine),
+# building and testing each with the in-process Rust tests that exercise that
+# code: the library's unit tests, tests/physics.rs and
+# tests/physics_general_vehicle.rs, in the `mutants` profile (dev with
+# opt-level 1: a mutant rebuilds incrementally in seconds and the tests run in
+# about a second, where the dev profile takes 50 s and release needs a full
+# LTO link). The C-API suites are not in the set: they load the built .so,
+# which `cargo test` does not relink for each mutant, so they would test the
+# unmutated library. Excluded (-E): the Jacobian/gradient/linearization code of
+# Model Exchange, checked against finite differences through the .so by
+# tests/model_exchange.rs. It takes an hour or more, so it is not in CI (CI
+# replays the tests that kill the mutants). Narrow a run with, e.g.,
+#   make mutants MUTANTS_FILES="--file src/physics/rigid_body.rs"
+# and re-test only the mutants missed last time with MUTANTS_ARGS=--iterate.
+# The outcomes go to mutants/last_run.json (committed) and the mutation
+# section of docs/reliability.md (tools/reliability.py --mutants).
+CARGO_MUTANTS_VERSION := 27.1.0
+MUTANTS_FILES ?= --file 'src/physics/*.rs' --file src/plant.rs --file src/fmu.rs --file 'fmi/src/**/*.rs'
+MUTANTS_TESTS := -C=--lib -C=--test=physics -C=--test=physics_general_vehicle
+MUTANTS_ARGS ?=
+.PHONY: mutants
+mutants:
+	cargo mutants --version 2>/dev/null | grep -q '$(CARGO_MUTANTS_VERSION)' || cargo install --locked cargo-mutants --version $(CARGO_MUTANTS_VERSION)
+	-nice cargo mutants --profile mutants -j 1 --timeout 120 --build-timeout 900 --test-package amc_rov_iv $(MUTANTS_TESTS) $(MUTANTS_FILES) -E 'jacobian|gradient|linearize' -o target/mutants-run $(MUTANTS_ARGS)
+	python3 tools/reliability.py --mutants target/mutants-run/mutants.out/outcomes.json

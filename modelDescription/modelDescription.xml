@@ -451,6 +451,13 @@
       <Unknown index="10" dependencies="10"/>
       <Unknown index="11" dependencies="11"/>
       <Unknown index="12" dependencies="12"/>
+      <!-- T1..T3 (indices 13-15) are declared to depend directly on u1..u3 (16-18) as well as on
+           the lag states T1_lag..T3_lag (93-95). With the default thrusters (t1_tau..t3_tau > 0)
+           the output is the lag state and a change of the voltage shows only after a step (the
+           partial derivative on u is 0); with t_tau = 0 the output is the steady thrust of the
+           voltage, a direct feedthrough. The time constants are parameters, and the declared
+           dependencies must cover every value the FMU accepts (a declared dependency may be 0);
+           tests/hardening.rs checks both cases. -->
       <Unknown index="13" dependencies="16 93"/>
       <Unknown index="14" dependencies="17 94"/>
       <Unknown index="15" dependencies="18 95"/>

@@ -6,7 +6,7 @@
 
 use crate::parameter_file;
 use crate::physics::integrator::Method;
-use crate::physics::kinematics::quaternion_from_euler;
+use crate::physics::kinematics::{euler_from_quaternion, quaternion_from_euler};
 use crate::physics::model_exchange::{normalized, Linearization};
 use crate::physics::vehicle::{
     HeldInputs, ParameterError, StateVector, StepError, Vehicle, QUAT, STATE_LEN, THRUST,
@@ -383,7 +383,7 @@ impl Plant {
             self.snap = before;
             return Err(why);
         }
-        let (vehicle, method, warnings) = match build(&self.snap) {
+        let (vehicle, method, mut warnings) = match build(&self.snap) {
             Ok(built) => built,
             Err(e) => {
                 self.snap = before;
@@ -392,6 +392,7 @@ impl Plant {
         };
         self.method = method;
         let mut x = vehicle.initial_state(&self.snap.start);
+        warnings.extend(euler_range_note(&self.snap.start));
         vehicle.settle_unlagged_thrust(&mut x, &self.held(&vehicle));
         self.snap.state = x;
         self.vehicle = Some(vehicle);
@@ -424,10 +425,13 @@ impl Plant {
     /// The vehicle is rebuilt only when the snapshot's parameters, integer
     /// parameters or tolerance differ (bit for bit) from the ones the current
     /// vehicle was built from: restoring a state of the same run is then a copy.
-    pub fn restore(&mut self, snap: &Snapshot, initialized: bool) -> Result<(), ParameterError> {
+    /// The snapshot is first checked like a set of inputs
+    /// ([`check_snapshot`]); a refused one changes nothing.
+    pub fn restore(&mut self, snap: &Snapshot, initialized: bool) -> Result<(), String> {
+        check_snapshot(snap, initialized, self.model_exchange)?;
         if initialized {
             if self.vehicle.is_none() || !same_build_inputs(&self.snap, snap) {
-                let (vehicle, method, _) = build(snap)?;
+                let (vehicle, method, _) = build(snap).map_err(|e| e.to_string())?;
                 self.vehicle = Some(vehicle);
                 self.method = method;
             }
@@ -550,3 +554,75 @@ impl Plant {
 
 /// Smallest quaternion norm [`Plant::set_continuous_states`] accepts.
 pub const MIN_QUATERNION_NORM: f64 = 1e-3;
+
+/// Largest deviation from 1 of the quaternion norm of a Co-Simulation state
+/// that [`Plant::restore`] accepts. The state is re-normalized after every
+/// substep, which leaves |‖q‖ − 1| at a few 1e-16; 1e-12 leaves room for
+/// that round-off and nothing else.
+pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-12;
+
+/// Checks a snapshot to be restored as the setters check values: every value
+/// finite and, once initialized, an attitude quaternion of unit norm within
+/// [`QUATERNION_NORM_TOLERANCE`] (Co-Simulation, where the plant keeps it
+/// normalized) or of a norm above [`MIN_QUATERNION_NORM`] (Model Exchange,
+/// where the importer's state is normalized when used, as in
+/// [`Plant::set_continuous_states`]). A snapshot taken before initialization
+/// holds no state yet (zeros), so its quaternion is not checked.
+pub fn check_snapshot(
+    snap: &Snapshot,
+    initialized: bool,
+    model_exchange: bool,
+) -> Result<(), String> {
+    if let Some((i, v)) = snap
+        .to_values()
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !v.is_finite())
+    {
+        return Err(format!(
+            "value {i} of the FMU state (in the order parameters, integer parameters, tolerance, inputs, start values, state, time) is {v}, not a finite number"
+        ));
+    }
+    if !initialized {
+        return Ok(());
+    }
+    let q = snap.state.fixed_rows::<4>(QUAT);
+    let norm = q.norm();
+    let ok = if model_exchange {
+        norm > MIN_QUATERNION_NORM
+    } else {
+        (norm - 1.0).abs() <= QUATERNION_NORM_TOLERANCE
+    };
+    if ok {
+        Ok(())
+    } else {
+        let wanted = if model_exchange {
+            format!("above {MIN_QUATERNION_NORM}")
+        } else {
+            format!("1 within {QUATERNION_NORM_TOLERANCE:e}")
+        };
+        Err(format!(
+            "the attitude quaternion of the FMU state (quat_w, quat_x, quat_y, quat_z) = ({}, {}, {}, {}) has norm {norm}, not {wanted}",
+            q[0], q[1], q[2], q[3]
+        ))
+    }
+}
+
+/// The note logged at initialization when the start values of φ, θ, ψ lie
+/// outside the ranges of the outputs (φ, ψ in [−π, π], θ in [−π/2, π/2]).
+/// They are accepted: they define the same attitude as the angles in range
+/// that the outputs will show, which the note names (computed, as the
+/// outputs are, from the initial quaternion).
+pub fn euler_range_note(start: &OutputValues) -> Option<String> {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let (phi, theta, psi) = (start.phi, start.theta, start.psi);
+    let inside = phi.abs() <= PI && theta.abs() <= FRAC_PI_2 && psi.abs() <= PI;
+    if inside {
+        return None;
+    }
+    let shown = euler_from_quaternion(&quaternion_from_euler(phi, theta, psi));
+    Some(format!(
+        "the start values (phi, theta, psi) = ({phi}, {theta}, {psi}) rad lie outside the ranges the outputs take (phi and psi in [-pi, pi], theta in [-pi/2, pi/2]); they are accepted as the same attitude, which the outputs show as the equivalent angles (phi, theta, psi) = ({}, {}, {}) rad",
+        shown.x, shown.y, shown.z
+    ))
+}

@@ -138,7 +138,27 @@ fn full_lifecycle_surges_forward_at_the_expected_speed() {
     assert!((fmu.now() - 10.0).abs() < 1e-9, "time {}", fmu.now());
     let out = fmu.get_ok(&vrs(&["x", "u", "y", "psi"]));
     let (x, u, y, psi) = (out[0], out[1], out[2], out[3]);
-    assert!(u > 0.3 && u < 0.8, "surge speed u = {u} m/s");
+    // The surge speed against the analytic solution of the surge equation
+    // alone, (m − X_u̇) u̇ = T₁ + T₂ + X_u u + X_uu u|u| from rest (a Riccati
+    // equation): with the roots u₁ > 0 > u₂ of thrust = drag and
+    // λ = −X_uu (u₁ − u₂)/(m − X_u̇), u(t) = (u₁ − ρ u₂)/(1 − ρ) with
+    // ρ = (u₁/u₂) e^{−λt}. The steady speed u₁ is 0.400 m/s.
+    let thrust = start("t1_k_fwd") * 12f64.min(start("t1_u_max"))
+        + start("t2_k_fwd") * 12f64.min(start("t2_u_max"));
+    let (a, b) = (-start("X_uu"), -start("X_u"));
+    let root = (b * b + 4.0 * a * thrust).sqrt();
+    let (u1, u2) = ((-b + root) / (2.0 * a), (-b - root) / (2.0 * a));
+    let lambda = a * (u1 - u2) / (start("m") - start("X_udot"));
+    let rho = (u1 / u2) * (-lambda * 10.0).exp();
+    let analytic = (u1 - rho * u2) / (1.0 - rho);
+    assert!((u1 - 0.400).abs() < 5e-4, "steady surge speed {u1}");
+    // Bound: the measured difference, 6.1e-6 m/s (what the coupling to the
+    // other degrees of freedom and the RK4 error add to the surge equation
+    // alone), plus a margin of about 3×.
+    assert!(
+        (u - analytic).abs() < 2e-5,
+        "surge speed u = {u} m/s, surge equation alone {analytic} m/s"
+    );
     assert!(x > 0.0, "x = {x}");
     assert!(
         xs.windows(2).all(|w| w[1] > w[0]),

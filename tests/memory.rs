@@ -700,13 +700,14 @@ unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), Strin
         ok(fmi2Reset(c), "fmi2Reset")?;
         ok(fmi2SetFMUstate(c, b), "fmi2SetFMUstate after reset")?;
 
-        // A state whose motion is absurd (every state variable 1e200; the
-        // layout ends with the 16 state values, the time and the CRC), with
-        // a valid checksum: accepted, and the next step fails, which puts
-        // the instance in state Error.
+        // A state whose motion is absurd (every state variable but the
+        // quaternion 1e200; the layout ends with the 16 state values, the
+        // time and the CRC), with a valid checksum: accepted (a quaternion
+        // that is not of unit norm would be refused, issue 15), and the next
+        // step fails, which puts the instance in state Error.
         blob[30] ^= 1;
         let tail = size - 4 - 8;
-        for k in 0..16 {
+        for k in (0..16).filter(|k| !(3..7).contains(k)) {
             let at = tail - 8 * (16 - k);
             for (j, byte) in 1e200f64.to_le_bytes().iter().enumerate() {
                 blob[at + j] = *byte as fmi2Byte;

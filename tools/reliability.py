@@ -15,7 +15,14 @@ Standard library only. It runs, in the project root,
 
 reads ``fuzz/campaign.json``, written by the last fuzzing campaign
 (``tools/fuzz_campaign.sh``, not re-run here: it takes ten minutes or more
-and needs cargo-fuzz), and writes ``docs/reliability.md``. No figure in the
+and needs cargo-fuzz), and ``mutants/last_run.json``, the record of the last
+mutation-testing run (``make mutants``, not re-run here: it takes an hour or
+more), and writes ``docs/reliability.md``.
+
+``reliability.py --mutants target/mutants-run/mutants.out/outcomes.json``
+(the last step of ``make mutants``) turns cargo-mutants' outcomes into
+``mutants/last_run.json`` and rewrites only the mutation-testing section of
+``docs/reliability.md``. No figure in the
 document is typed by hand. The exit status is non-zero if any check failed;
 the document is written anyway and shows the failure.
 """
@@ -38,6 +45,9 @@ ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "reliability.md"
 REPORTS = ROOT / "target" / "reliability"
 CAMPAIGN = ROOT / "fuzz" / "campaign.json"
+MUTANTS_RECORD = ROOT / "mutants" / "last_run.json"
+MUTANTS_EXPLAINED = ROOT / "mutants" / "explained.json"
+MUTATION_HEADING = "## Mutation testing"
 
 REFERENCE_FMUS = (
     "For scale, **as the project's issue 3 reports it (not measured by this "
@@ -400,11 +410,159 @@ def fuzz_section(replay: Run) -> tuple[list[str], bool]:
     return out + [""], ok
 
 
+# ---------------------------------------------------------------------------
+# Mutation testing (issue 15)
+# ---------------------------------------------------------------------------
+
+# cargo-mutants' outcome summaries, as this document names them.
+OUTCOME_NAMES = {
+    "CaughtMutant": "caught",
+    "MissedMutant": "missed",
+    "Timeout": "timeout",
+    "Unviable": "unviable",
+}
+
+
+def record_mutants(outcomes_path: Path) -> dict:
+    """Condenses cargo-mutants' ``outcomes.json`` into the committed record."""
+    data = json.loads(outcomes_path.read_text())
+    mutants, baseline = [], None
+    for o in data["outcomes"]:
+        scenario = o["scenario"]
+        if scenario == "Baseline":
+            baseline = o["summary"]
+            test = [p for p in o["phase_results"] if p["phase"] == "Test"]
+            command = shlex.join(test[-1]["argv"][1:]) if test else ""
+            continue
+        m = scenario["Mutant"]
+        mutants.append({
+            "name": m["name"],
+            "file": m["file"],
+            "outcome": OUTCOME_NAMES.get(o["summary"], o["summary"]),
+        })
+    previous = json.loads(MUTANTS_RECORD.read_text()) if MUTANTS_RECORD.is_file() else {}
+    record = {
+        "cargo_mutants": data.get("cargo_mutants_version", "?"),
+        "start": data.get("start_time"),
+        "end": data.get("end_time"),
+        "commit": git("rev-parse", "--short", "HEAD") or "unknown",
+        "baseline": baseline,
+        "test_command": previous.get("test_command") if baseline is None else command,
+        "mutants": mutants,
+    }
+    # An --iterate run re-tests only the mutants missed before: the others
+    # keep their earlier outcome.
+    if previous and data.get("total_mutants", 0) < len(previous.get("mutants", [])):
+        merged = {m["name"]: m for m in previous["mutants"]}
+        for m in mutants:
+            merged[m["name"]] = m
+        record["mutants"] = sorted(merged.values(), key=lambda m: m["name"])
+        record["runs"] = previous.get("runs", 1) + 1
+    c = Counter(m["outcome"] for m in record["mutants"])
+    record["history"] = previous.get("history", []) + [{
+        "start": record["start"],
+        "commit": record["commit"],
+        "test_command": record["test_command"],
+        "tested_this_run": len(mutants),
+        **{k: c[k] for k in ("caught", "missed", "timeout", "unviable")},
+        "score": score(record["mutants"]),
+    }]
+    MUTANTS_RECORD.parent.mkdir(exist_ok=True)
+    MUTANTS_RECORD.write_text(json.dumps(record, indent=1) + "\n")
+    return record
+
+
+def score(mutants: list[dict]) -> str:
+    """Mutation score: caught / (caught + missed + timeout); unviable ones
+    (that do not compile) do not count."""
+    c = Counter(m["outcome"] for m in mutants)
+    viable = c["caught"] + c["missed"] + c["timeout"]
+    return f"{c['caught'] / viable:.1%}" if viable else "n/a"
+
+
+def mutation_section() -> tuple[list[str], bool]:
+    out = [MUTATION_HEADING, ""]
+    if not MUTANTS_RECORD.is_file():
+        return out + ["**No mutation-testing run recorded** (`make mutants`).", ""], False
+    rec = json.loads(MUTANTS_RECORD.read_text())
+    explained = json.loads(MUTANTS_EXPLAINED.read_text()) if MUTANTS_EXPLAINED.is_file() else {}
+    mutants = rec["mutants"]
+    files = sorted({m["file"] for m in mutants})
+    c = Counter(m["outcome"] for m in mutants)
+    out += [
+        f"`make mutants` ran cargo-mutants {rec['cargo_mutants']} (last run started "
+        f"{rec['start']}, on commit `{rec['commit']}`; baseline: {rec['baseline']}) over "
+        f"{len(files)} files: " + ", ".join(f"`{f}`" for f in files) + ". Each mutant "
+        "(an operator, a sign or a function body replaced) is built and tested with "
+        f"`{rec['test_command']}`.",
+        "",
+        "| file | mutants | caught | missed | timeout | unviable | score |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for f in files:
+        ms = [m for m in mutants if m["file"] == f]
+        k = Counter(m["outcome"] for m in ms)
+        out.append(f"| `{f}` | {len(ms)} | {k['caught']} | {k['missed']} | "
+                   f"{k['timeout']} | {k['unviable']} | {score(ms)} |")
+    out += [
+        f"| **all** | {len(mutants)} | {c['caught']} | {c['missed']} | {c['timeout']} | "
+        f"{c['unviable']} | **{score(mutants)}** |",
+        "",
+        "Score = caught / (caught + missed + timeout); unviable mutants (that do not "
+        "compile) do not count.",
+        "",
+    ]
+    if len(rec.get("history", [])) > 1:
+        out += ["Runs recorded (an `--iterate` run re-tests only the mutants missed "
+                "before; the others keep their outcome):", "",
+                "| started | commit | tests | mutants tested | caught | missed | "
+                "timeout | unviable | score |", "|---|---|---|---:|---:|---:|---:|---:|---:|"]
+        for h in rec["history"]:
+            out.append(f"| {h['start']} | `{h['commit']}` | `{h['test_command']}` | "
+                       f"{h['tested_this_run']} | {h['caught']} | {h['missed']} | "
+                       f"{h['timeout']} | {h['unviable']} | {h['score']} |")
+        out.append("")
+    missed = [m for m in mutants if m["outcome"] in ("missed", "timeout")]
+    unexplained = [m for m in missed if m["name"] not in explained]
+    if missed:
+        out += [f"Surviving mutants ({len(missed)}; {len(unexplained)} without an "
+                "explanation in [`mutants/explained.json`](../mutants/explained.json)):", ""]
+        for m in missed:
+            why = explained.get(m["name"], "**unexplained**")
+            out.append(f"- `{m['name']}` ({m['outcome']}): {why}")
+        out.append("")
+    else:
+        out += ["No mutant survived.", ""]
+    physics = [m for m in unexplained
+               if m["file"].startswith("src/physics/") or m["file"] == "src/plant.rs"]
+    return out, not physics
+
+
+def rewrite_mutation_section() -> None:
+    """Replaces the mutation-testing section of docs/reliability.md."""
+    lines, _ = mutation_section()
+    doc = OUT.read_text() if OUT.is_file() else ""
+    start = doc.find(MUTATION_HEADING)
+    if start < 0:
+        new = doc.rstrip() + "\n\n" + "\n".join(lines).rstrip() + "\n"
+    else:
+        nxt = doc.find("\n## ", start + len(MUTATION_HEADING))
+        tail = doc[nxt:] if nxt >= 0 else ""
+        new = doc[:start] + "\n".join(lines).rstrip() + "\n" + tail
+    OUT.write_text(new)
+
+
 START = time.time()
 
 
 def main() -> int:
     os.chdir(ROOT)
+    if len(sys.argv) == 3 and sys.argv[1] == "--mutants":
+        record_mutants(Path(sys.argv[2]))
+        rewrite_mutation_section()
+        print(f"wrote {MUTANTS_RECORD.relative_to(ROOT)} and the mutation section of "
+              f"{OUT.relative_to(ROOT)}")
+        return 0
     build = run(["cargo", "build", "--release", "--lib"])
     abuse = run(["cargo", "test", "--release", "--test", "abuse"])
     conc = run(["cargo", "test", "--release", "--test", "concurrency", "--", "--nocapture"])
@@ -413,7 +571,8 @@ def main() -> int:
 
     sections, oks = [], [build.ok]
     for lines, ok in (abuse_section(abuse), concurrency_section(conc),
-                      memory_section(memory), fuzz_section(replay)):
+                      memory_section(memory), fuzz_section(replay),
+                      mutation_section()):
         sections += lines
         oks.append(ok)
 
