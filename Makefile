@@ -194,7 +194,7 @@ fmu-aarch64-linux64: fmu
 # section of docs/reliability.md (tools/reliability.py --mutants).
 CARGO_MUTANTS_VERSION := 27.1.0
 MUTANTS_FILES ?= --file 'src/physics/*.rs' --file src/plant.rs --file src/fmu.rs --file 'fmi/src/**/*.rs'
-MUTANTS_TESTS := -C=--lib -C=--test=physics -C=--test=physics_general_vehicle
+MUTANTS_TESTS := --cargo-arg=--lib --cargo-arg=--test=physics --cargo-arg=--test=physics_general_vehicle
 MUTANTS_ARGS ?=
 .PHONY: mutants
 mutants:
