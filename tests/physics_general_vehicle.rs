@@ -392,3 +392,24 @@ fn unlagged_thrust_state_is_the_steady_thrust_when_a_lag_is_switched_on() {
     plant.set(RealVar::Param(Param::t1_tau), 0.5).unwrap();
     assert_eq!(plant.get(RealVar::Output(Output::T1)), settled);
 }
+
+#[test]
+fn steady_thrust_slope_is_the_derivative_of_the_steady_thrust() {
+    // dT_ss/du against central differences of T_ss: k_fwd forward, k_rev in
+    // reverse, 0 beyond the voltage limit (where the clamp holds the thrust).
+    let p = general();
+    let v = plant_vehicle(&p);
+    let t = v.thrusters()[1];
+    assert!(t.k_fwd != t.k_rev && t.k_rev > 0.0);
+    for u in [-15.0, -11.9, -6.0, -0.5, 0.5, 3.0, 11.9, 15.0] {
+        let h = 1e-6;
+        let numeric = (t.steady_thrust(u + h) - t.steady_thrust(u - h)) / (2.0 * h);
+        let slope = t.steady_thrust_slope(u);
+        assert!(
+            (slope - numeric).abs() < 1e-6,
+            "u = {u}: {slope} vs {numeric}"
+        );
+    }
+    assert_eq!(t.steady_thrust_slope(3.0), t.k_fwd);
+    assert_eq!(t.steady_thrust_slope(-3.0), t.k_rev);
+}
