@@ -200,4 +200,4 @@ MUTANTS_ARGS ?=
 mutants:
 	cargo mutants --version 2>/dev/null | grep -q '$(CARGO_MUTANTS_VERSION)' || cargo install --locked cargo-mutants --version $(CARGO_MUTANTS_VERSION)
 	-nice cargo mutants --profile mutants -j 1 --timeout 120 --build-timeout 900 --test-package amc_rov_iv $(MUTANTS_TESTS) $(MUTANTS_FILES) -E 'jacobian|gradient|linearize' -o target/mutants-run $(MUTANTS_ARGS)
-	python3 tools/reliability.py --mutants target/mutants-run/mutants.out/outcomes.json
+	python3 tools/reliability.py --mutants target/mutants-run/mutants.out/outcomes.json $(if $(findstring --iterate,$(MUTANTS_ARGS)),--merge)

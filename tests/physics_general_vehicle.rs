@@ -413,3 +413,23 @@ fn steady_thrust_slope_is_the_derivative_of_the_steady_thrust() {
     assert_eq!(t.steady_thrust_slope(3.0), t.k_fwd);
     assert_eq!(t.steady_thrust_slope(-3.0), t.k_rev);
 }
+
+#[test]
+fn attitude_quaternion_stays_a_rotation_over_fast_spinning_steps() {
+    // RK4 does not conserve the quaternion norm: for q̇ = ½ Ω(ω) q its step
+    // multiplies |q|² by 1 − x⁶/72 + x⁸/576 with x = |ω| h/2, about 2.5e-9
+    // per 0.05 s step at |ω| ≈ 3 rad/s. Unless the state is re-normalized
+    // after each step, R(q) stops being a rotation (ṗ = R v changes length).
+    let p = general();
+    let v = plant_vehicle(&p);
+    let mut s = start();
+    (s.p, s.q, s.r) = (2.0, -1.5, 2.5);
+    let mut x = v.initial_state(&s);
+    let held = v.hold_inputs([0.0; 3], Vector3::zeros());
+    let method = amc_rov_iv::physics::integrator::Method::Rk4 { h_max: 0.05 };
+    for _ in 0..40 {
+        v.advance_with(&mut x, &held, 0.05, method).unwrap();
+        let norm = x.fixed_rows::<4>(QUAT).norm();
+        assert!((norm - 1.0).abs() < 1e-14, "|q| = {norm}");
+    }
+}

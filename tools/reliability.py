@@ -423,8 +423,10 @@ OUTCOME_NAMES = {
 }
 
 
-def record_mutants(outcomes_path: Path) -> dict:
-    """Condenses cargo-mutants' ``outcomes.json`` into the committed record."""
+def record_mutants(outcomes_path: Path, merge: bool) -> dict:
+    """Condenses cargo-mutants' ``outcomes.json`` into the committed record;
+    with ``merge`` (a ``--iterate`` run, which re-tests only the mutants not
+    caught before) the earlier record's other mutants keep their outcome."""
     data = json.loads(outcomes_path.read_text())
     mutants, baseline = [], None
     for o in data["outcomes"]:
@@ -450,16 +452,13 @@ def record_mutants(outcomes_path: Path) -> dict:
         "test_command": previous.get("test_command") if baseline is None else command,
         "mutants": mutants,
     }
-    # An --iterate run re-tests only the mutants missed before: the others
-    # keep their earlier outcome.
-    if previous and data.get("total_mutants", 0) < len(previous.get("mutants", [])):
+    if merge and previous:
         merged = {m["name"]: m for m in previous["mutants"]}
         for m in mutants:
             merged[m["name"]] = m
         record["mutants"] = sorted(merged.values(), key=lambda m: m["name"])
-        record["runs"] = previous.get("runs", 1) + 1
     c = Counter(m["outcome"] for m in record["mutants"])
-    record["history"] = previous.get("history", []) + [{
+    record["history"] = (previous.get("history", []) if merge else []) + [{
         "start": record["start"],
         "commit": record["commit"],
         "test_command": record["test_command"],
@@ -491,10 +490,11 @@ def mutation_section() -> tuple[list[str], bool]:
     c = Counter(m["outcome"] for m in mutants)
     out += [
         f"`make mutants` ran cargo-mutants {rec['cargo_mutants']} (last run started "
-        f"{rec['start']}, on commit `{rec['commit']}`; baseline: {rec['baseline']}) over "
-        f"{len(files)} files: " + ", ".join(f"`{f}`" for f in files) + ". Each mutant "
-        "(an operator, a sign or a function body replaced) is built and tested with "
-        f"`{rec['test_command']}`.",
+        f"{rec['start']}, recorded on commit `{rec['commit']}`; baseline: "
+        f"{rec['baseline']}) over {len(files)} files: "
+        + ", ".join(f"`{f}`" for f in files) + ". Each mutant (an operator, a sign or "
+        "a function body replaced) is built and tested with `cargo "
+        f"{rec['test_command']}`.",
         "",
         "| file | mutants | caught | missed | timeout | unviable | score |",
         "|---|---:|---:|---:|---:|---:|---:|",
@@ -557,8 +557,8 @@ START = time.time()
 
 def main() -> int:
     os.chdir(ROOT)
-    if len(sys.argv) == 3 and sys.argv[1] == "--mutants":
-        record_mutants(Path(sys.argv[2]))
+    if len(sys.argv) in (3, 4) and sys.argv[1] == "--mutants":
+        record_mutants(Path(sys.argv[2]), merge=sys.argv[3:] == ["--merge"])
         rewrite_mutation_section()
         print(f"wrote {MUTANTS_RECORD.relative_to(ROOT)} and the mutation section of "
               f"{OUT.relative_to(ROOT)}")
