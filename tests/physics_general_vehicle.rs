@@ -433,3 +433,21 @@ fn attitude_quaternion_stays_a_rotation_over_fast_spinning_steps() {
         assert!((norm - 1.0).abs() < 1e-14, "|q| = {norm}");
     }
 }
+
+#[test]
+fn a_thruster_without_a_direction_is_refused() {
+    // A zero direction vector gives the thrust no line of action (and
+    // normalizing it would divide by zero): refused, naming the parameter.
+    let mut p = general();
+    p.t2_dx = 0.0;
+    p.t2_dy = 0.0;
+    p.t2_dz = 0.0;
+    let e = Vehicle::new(&p).unwrap_err();
+    assert_eq!((e.name, e.value), ("t2_dx", 0.0));
+    // A tiny direction is normalized, with a warning. (Below about 1e-154
+    // the squared norm underflows to 0 and it is refused as zero.)
+    p.t2_dz = 1e-100;
+    let (v, warnings) = Vehicle::new(&p).unwrap();
+    assert_eq!(v.thrusters()[1].direction, Vector3::new(0.0, 0.0, 1.0));
+    assert_eq!(warnings.iter().filter(|w| w.contains("t2_dx")).count(), 1);
+}
