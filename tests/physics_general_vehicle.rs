@@ -327,6 +327,9 @@ fn inertia_products_follow_the_definition_about_co() {
     assert!((io - direct).amax() < 1e-14, "{io} vs {direct}");
     // The total mass matrix's rotational block is that tensor plus M_A.
     let v = plant_vehicle(&p);
+    // The vehicle keeps the parameters it was built from (the Model
+    // Exchange linearization reads the mass from them).
+    assert_eq!(v.parameters(), &p);
     let m = v.mass_matrix();
     for i in 0..3 {
         for j in 0..3 {
