@@ -330,6 +330,10 @@ fn inertia_products_follow_the_definition_about_co() {
     // The vehicle keeps the parameters it was built from (the Model
     // Exchange linearization reads the mass from them).
     assert_eq!(v.parameters(), &p);
+    // W = m g and B = ρ g ∇ (2 % positively buoyant by construction).
+    assert_eq!(v.weight(), p.m * p.g);
+    assert_eq!(v.buoyancy(), p.rho * p.g * p.volume);
+    assert!((v.buoyancy() / v.weight() - 1.02).abs() < 1e-12);
     let m = v.mass_matrix();
     for i in 0..3 {
         for j in 0..3 {
