@@ -458,3 +458,43 @@ fn a_thruster_without_a_direction_is_refused() {
     assert_eq!(v.thrusters()[1].direction, Vector3::new(0.0, 0.0, 1.0));
     assert_eq!(warnings.iter().filter(|w| w.contains("t2_dx")).count(), 1);
 }
+
+#[test]
+fn unlagged_thrust_state_of_any_thruster_is_settled_after_a_step() {
+    // Thruster 3 of the general vehicle has no lag: after a step its state
+    // holds T_ss(u3), and no other state is touched by that bookkeeping
+    // (the lagged thrusters follow their first-order law).
+    let p = general();
+    let v = plant_vehicle(&p);
+    let (mut x, held, _) = comparison_point(&p, &v);
+    v.advance(&mut x, &held, 0.01).unwrap();
+    assert_eq!(x[THRUST + 2], steady_thrust(&p, 2, VOLTAGES[2]));
+    for i in 0..2 {
+        let tau = p.get(amc_rov_iv::physics::vehicle::THRUSTER_PARAMS[i][9]);
+        let t0 = [start().T1, start().T2][i];
+        let t_ss = steady_thrust(&p, i, VOLTAGES[i]);
+        // T(h) = T_ss + (T0 − T_ss) e^{−h/τ}; RK4 error ~ (h/τ)⁵/120.
+        let want = t_ss + (t0 - t_ss) * (-0.01 / tau).exp();
+        assert_close("T lagged", x[THRUST + i], want, 1e-9);
+    }
+}
+
+#[test]
+fn a_step_that_overflows_reports_the_substep_where_it_did() {
+    // u = 1e200: the quadratic damping X_uu u|u| overflows in the first
+    // substep, so the step is refused as non-finite after h = dt/n, with the
+    // state left as it was.
+    let p = general();
+    let v = plant_vehicle(&p);
+    let (mut x, held, _) = comparison_point(&p, &v);
+    x[NU] = 1e200;
+    let before = x;
+    let (dt, h_max) = (0.1, 0.01);
+    let method = amc_rov_iv::physics::integrator::Method::Rk4 { h_max };
+    let e = v.advance_with(&mut x, &held, dt, method).unwrap_err();
+    assert_eq!(
+        e,
+        amc_rov_iv::physics::vehicle::StepError::NonFinite { after: dt / 10.0 }
+    );
+    assert_eq!(x, before);
+}

@@ -472,11 +472,12 @@ def record_mutants(outcomes_path: Path, merge: bool) -> dict:
 
 
 def score(mutants: list[dict]) -> str:
-    """Mutation score: caught / (caught + missed + timeout); unviable ones
-    (that do not compile) do not count."""
+    """Mutation score: (caught + timeout) / (caught + missed + timeout); a
+    timeout (the tests hang on the mutant) is a detection, as a hanging test
+    fails CI; unviable ones (that do not compile) do not count."""
     c = Counter(m["outcome"] for m in mutants)
     viable = c["caught"] + c["missed"] + c["timeout"]
-    return f"{c['caught'] / viable:.1%}" if viable else "n/a"
+    return f"{(c['caught'] + c['timeout']) / viable:.1%}" if viable else "n/a"
 
 
 def mutation_section() -> tuple[list[str], bool]:
@@ -508,10 +509,22 @@ def mutation_section() -> tuple[list[str], bool]:
         f"| **all** | {len(mutants)} | {c['caught']} | {c['missed']} | {c['timeout']} | "
         f"{c['unviable']} | **{score(mutants)}** |",
         "",
-        "Score = caught / (caught + missed + timeout); unviable mutants (that do not "
-        "compile) do not count.",
+        "Score = (caught + timeout) / (caught + missed + timeout): a timeout (the "
+        "tests hang on the mutant, stopped after 120 s) counts as detected, since a "
+        "hanging test fails CI; unviable mutants (that do not compile) do not count. Not mutated (`-E`): the Jacobian, gradient and "
+        "linearization functions of Model Exchange, which only the directional "
+        "derivatives use; tests/model_exchange.rs checks them against central finite "
+        "differences through the built library, which the fast test set cannot "
+        "load per mutant (`cargo test` does not relink the `.so`).",
         "",
     ]
+    default_set = sorted({str(p.relative_to(ROOT)) for p in
+                          [*ROOT.glob("src/physics/*.rs"), ROOT / "src" / "plant.rs",
+                           ROOT / "src" / "fmu.rs", *ROOT.glob("fmi/src/**/*.rs")]})
+    not_run = [f for f in default_set if f not in files]
+    if not_run:
+        out += ["**Not yet run** (in `make mutants`' default set, not in this record): "
+                + ", ".join(f"`{f}`" for f in not_run) + ".", ""]
     if len(rec.get("history", [])) > 1:
         out += ["Runs recorded (an `--iterate` run re-tests only the mutants missed "
                 "before; the others keep their outcome):", "",
@@ -522,7 +535,11 @@ def mutation_section() -> tuple[list[str], bool]:
                        f"{h['tested_this_run']} | {h['caught']} | {h['missed']} | "
                        f"{h['timeout']} | {h['unviable']} | {h['score']} |")
         out.append("")
-    missed = [m for m in mutants if m["outcome"] in ("missed", "timeout")]
+    timeouts = [m for m in mutants if m["outcome"] == "timeout"]
+    if timeouts:
+        out += ["Detected by a hang (timeout): "
+                + ", ".join(f"`{m['name']}`" for m in timeouts) + ".", ""]
+    missed = [m for m in mutants if m["outcome"] == "missed"]
     unexplained = [m for m in missed if m["name"] not in explained]
     if missed:
         out += [f"Surviving mutants ({len(missed)}; {len(unexplained)} without an "
