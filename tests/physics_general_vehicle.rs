@@ -498,3 +498,66 @@ fn a_step_that_overflows_reports_the_substep_where_it_did() {
     );
     assert_eq!(x, before);
 }
+
+#[test]
+fn energy_rate_equals_the_power_of_thrust_and_damping() {
+    // In still water the Coriolis terms do no work and the restoring forces
+    // are the gradient of the potential, so the mechanical energy
+    // E = ½ νᵀ M ν + V(η) changes at the power of the thrusters and the
+    // damping: dE/dt = ν·τ + Σ (X_u + X_uu |u|) u² + … (Fossen §8.1,
+    // passivity). dE/dt is taken along the plant's own derivative by a
+    // central difference; the vehicle is 2 % buoyant with CB off G, so the
+    // potential's depth and attitude terms both change.
+    let p = general();
+    let v = plant_vehicle(&p);
+    let (x, held, delivered) = comparison_point(&p, &v);
+    let still = HeldInputs {
+        current_ned: Vector3::zeros(),
+        ..held
+    };
+    let dx = v.derivative(&x, &still);
+    let eps = 1e-6;
+    let rate = (v.energy(&(x + dx * eps)) - v.energy(&(x - dx * eps))) / (2.0 * eps);
+    let s = start();
+    let nu = [s.u, s.v, s.w, s.p, s.q, s.r];
+    let mut tau = [0.0; 6];
+    for (i, vars) in amc_rov_iv::physics::vehicle::THRUSTER_PARAMS
+        .iter()
+        .enumerate()
+    {
+        let pos = Vector3::new(p.get(vars[0]), p.get(vars[1]), p.get(vars[2]));
+        let dir = Vector3::new(p.get(vars[3]), p.get(vars[4]), p.get(vars[5])).normalize();
+        let f = dir * delivered[i];
+        let m = pos.cross(&f);
+        for k in 0..3 {
+            tau[k] += f[k];
+            tau[3 + k] += m[k];
+        }
+    }
+    let lin = [p.X_u, p.Y_v, p.Z_w, p.K_p, p.M_q, p.N_r];
+    let quad = [p.X_uu, p.Y_vv, p.Z_ww, p.K_pp, p.M_qq, p.N_rr];
+    let power: f64 = (0..6)
+        .map(|k| nu[k] * tau[k] + (lin[k] + quad[k] * nu[k].abs()) * nu[k] * nu[k])
+        .sum();
+    assert!(power.abs() > 0.1, "a trivial test point: {power}");
+    assert_close("dE/dt", rate, power, 1e-7);
+    // The energy itself: ½ νᵀ M ν with M from the point masses and M_A,
+    // plus V = (B − W) z + (B r_b − W r_g)·k.
+    let (m, r_g, i_g) = body_properties();
+    let vel = Vector3::new(s.u, s.v, s.w);
+    let w = Vector3::new(s.p, s.q, s.r);
+    let v_g = vel + w.cross(&r_g);
+    let added: f64 = [
+        -p.X_udot, -p.Y_vdot, -p.Z_wdot, -p.K_pdot, -p.M_qdot, -p.N_rdot,
+    ]
+    .iter()
+    .zip(nu)
+    .map(|(a, n)| a * n * n)
+    .sum();
+    let kinetic = 0.5 * m * v_g.norm_squared() + 0.5 * w.dot(&(i_g * w)) + 0.5 * added;
+    let k = rotation(s.phi, s.theta, s.psi).transpose() * Vector3::new(0.0, 0.0, 1.0);
+    let (weight, buoyancy) = (v.weight(), v.buoyancy());
+    let r_b = Vector3::new(p.x_b, p.y_b, p.z_b);
+    let potential = (buoyancy - weight) * s.z + (r_b * buoyancy - r_g * weight).dot(&k);
+    assert_close("E", v.energy(&x), kinetic + potential, 1e-12);
+}
