@@ -447,7 +447,10 @@ def record_mutants(outcomes_path: Path, merge: bool) -> dict:
         "cargo_mutants": data.get("cargo_mutants_version", "?"),
         "start": data.get("start_time"),
         "end": data.get("end_time"),
-        "commit": git("rev-parse", "--short", "HEAD") or "unknown",
+        # The commit whose tree was mutated (MUTANTS_COMMIT when the run was
+        # made on another tree than the one recording it).
+        "commit": os.environ.get("MUTANTS_COMMIT") or git("rev-parse", "--short", "HEAD")
+        or "unknown",
         "baseline": baseline,
         "test_command": previous.get("test_command") if baseline is None else command,
         "mutants": mutants,
@@ -491,7 +494,7 @@ def mutation_section() -> tuple[list[str], bool]:
     c = Counter(m["outcome"] for m in mutants)
     out += [
         f"`make mutants` ran cargo-mutants {rec['cargo_mutants']} (last run started "
-        f"{rec['start']}, recorded on commit `{rec['commit']}`; baseline: "
+        f"{rec['start']}, on commit `{rec['commit']}`; baseline: "
         f"{rec['baseline']}) over {len(files)} files: "
         + ", ".join(f"`{f}`" for f in files) + ". Each mutant (an operator, a sign or "
         "a function body replaced) is built and tested with `cargo "
@@ -528,8 +531,8 @@ def mutation_section() -> tuple[list[str], bool]:
     if len(rec.get("history", [])) > 1:
         out += ["Runs recorded (an `--iterate` run re-tests only the mutants missed "
                 "before; the others keep their outcome):", "",
-                "| started | commit | tests | mutants tested | caught | missed | "
-                "timeout | unviable | score |", "|---|---|---|---:|---:|---:|---:|---:|---:|"]
+                "| started | commit | tests | mutants tested in the run | then, over all "
+                "mutants recorded: caught | missed | timeout | unviable | score |", "|---|---|---|---:|---:|---:|---:|---:|---:|"]
         for h in rec["history"]:
             out.append(f"| {h['start']} | `{h['commit']}` | `{h['test_command']}` | "
                        f"{h['tested_this_run']} | {h['caught']} | {h['missed']} | "
