@@ -223,6 +223,9 @@ fn small_angle_roll_period_matches_the_restoring_stiffness() {
     let (mut t, mut last_phi) = (0.0, 0.01);
     let mut crossings = Vec::new();
     while crossings.len() < 5 {
+        // Five periods take 5 · expected; a vehicle that does not roll fails
+        // here instead of looping forever.
+        assert!(t < 10.0 * expected, "no roll oscillation within {t} s");
         v.advance(&mut x, &held, dt).unwrap();
         t += dt;
         let phi = v.outputs(&x, &held).phi;
