@@ -352,20 +352,13 @@ class _FmpySlave:
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
         callbacks = None
+        self._log_key = None
         if logger is not None:
-            def log(env, instance, status, category, message):
-                logger(name, status, (category or b"").decode(), (message or b"").decode())
-            callbacks = fmi2CallbackFunctions()
-            callbacks.logger = fmi2CallbackLoggerTYPE(log)
-            callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            try:  # fmpy's C proxy formats the message's printf arguments (as its default logger does)
-                from ctypes import byref
+            from amc_rov.fmpy_logging import logging_callbacks
 
-                from fmpy.logging import addLoggerProxy
-                addLoggerProxy(byref(callbacks))
-            except Exception:  # pragma: no cover - the proxy library is optional
-                pass
+            def log(status, category, message):
+                logger(name, status, category, message)
+            callbacks, self._log_key = logging_callbacks(log)
         self.fmu.instantiate(callbacks=callbacks)
         self.initialized = False
 
@@ -430,6 +423,10 @@ class _FmpySlave:
             pass
         finally:
             self.fmu.freeInstance()
+            if self._log_key is not None:
+                from amc_rov.fmpy_logging import release
+
+                release(self._log_key)
 
 
 class PythonComponent:

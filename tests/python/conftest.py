@@ -38,6 +38,20 @@ EXAMPLE_PATH = REPO / "examples" / "manoeuvres.py"
 # The FMU and what it declares
 # --------------------------------------------------------------------------
 
+@pytest.fixture(autouse=True)
+def _fmpy_log_proxy_armed():
+    """fmpy's C log proxy keeps one global pointer to a Python logger; a test that calls
+    ``fmpy.simulate_fmu(logger=...)`` leaves it pointing at a freed callback, and the next FMU
+    that logs through fmpy's default callbacks would crash the process. Re-point it at a
+    logger that lives as long as the session, before and after every test
+    (python/amc_rov/fmpy_logging.py)."""
+    from amc_rov.fmpy_logging import rearm
+
+    rearm()
+    yield
+    rearm()
+
+
 @pytest.fixture(scope="session")
 def fmu_path() -> Path:
     """The built FMU; fails (not skips) when it is missing."""

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-from ctypes import byref
 from pathlib import Path
 
 import pytest
@@ -76,24 +75,16 @@ class LoggedController:
     """An FMU2Slave of the controller whose FMU log messages are kept in ``messages``."""
 
     def __init__(self, md, unzipdir: str, name: str = "pid") -> None:
-        from fmpy import calloc, free
-        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+        from fmpy.fmi2 import FMU2Slave
+
+        from amc_rov.fmpy_logging import logging_callbacks
 
         self.messages: list[tuple[int, str]] = []
 
-        def log(env, instance, status, category, message):
-            self.messages.append((status, (message or b"").decode(errors="replace")))
+        def log(status, category, message):
+            self.messages.append((status, message))
 
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(log)
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from fmpy.logging import addLoggerProxy
-            addLoggerProxy(byref(callbacks))
-        except Exception:
-            pass
+        callbacks, self._log_key = logging_callbacks(log)
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)

@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "python"))
 FMU2 = REPO / "dist" / "amc_rov_sensors.fmu"
 FMU3 = REPO / "dist" / "amc_rov_sensors_fmi3.fmu"
 
@@ -144,28 +145,20 @@ def test_default_noise_is_centred_on_the_truth(md):
 
 
 def test_a_negative_period_is_refused_naming_the_parameter(md, tmp_path):
-    from ctypes import byref
 
-    from fmpy import calloc, extract, free
+    from fmpy import extract
     from fmpy.fmi1 import FMICallException
-    from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Error)
+    from fmpy.fmi2 import FMU2Slave, fmi2Error
+
+    from amc_rov.fmpy_logging import logging_callbacks
 
     unzipdir = extract(str(FMU2), unzipdir=str(tmp_path / "sensors"))
     messages: list[str] = []
 
-    def log(env, instance, status, category, message):
-        messages.append((message or b"").decode(errors="replace"))
+    def log(status, category, message):
+        messages.append(message)
 
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(log)
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    try:
-        from fmpy.logging import addLoggerProxy
-        addLoggerProxy(byref(callbacks))
-    except Exception:
-        pass
+    callbacks, _ = logging_callbacks(log)
     slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bad")
     slave.instantiate(callbacks=callbacks, loggingOn=False)
