@@ -198,6 +198,13 @@ check-memory: $(TETHER_SO)
 tether-cost: $(TETHER_FMU) $(VENV)/.installed
 	$(PY) tools/tether_cost.py --fmu $(TETHER_FMU)
 
+# make bench: the tether's cost per communication step next to MoorDyn's, and its criterion bench
+.PHONY: bench-tether
+bench-tether:
+	nice cargo bench -p amc_rov_tether --bench step
+
+bench: tether-cost bench-tether
+
 # --- Sensors FMU (issue 13) ---------------------------------------------------
 # The onboard sensors (pressure depth, IMU, compass, DVL, USBL) as a
 # Co-Simulation FMU, FMI 2.0 and 3.0, three platforms like the controller.
