@@ -41,6 +41,7 @@ import numpy as np  # noqa: E402
 from amc_rov import closed_loop  # noqa: E402
 from amc_rov import missions as ms  # noqa: E402
 
+TETHER_SEGMENTS = 20
 BEGIN = "<!-- tethered-missions:begin -->"
 END = "<!-- tethered-missions:end -->"
 
@@ -317,10 +318,9 @@ def main(argv=None) -> int:
               f"{time.perf_counter() - t0:.0f} s", flush=True)
     mission_png, shape_png = img_dir / "tether_missions.png", img_dir / "tether_shape.png"
     plot_missions(results, mission_png)
-    segments = sum(1 for c in results["survey"]["tether"].columns if c.startswith("node_") and c.endswith("_n")) - 1
-    # the FMU reports every node slot; the default line has 20 segments
-    segments = min(segments, 20)
-    plot_shape(results["survey"]["tether"], segments, shape_png,
+    # the SSP keeps the FMU's default of 20 segments (nodes 0..20; the slots beyond repeat the
+    # vehicle end)
+    plot_shape(results["survey"]["tether"], TETHER_SEGMENTS, shape_png,
                "Survey on the 20 m tether: side view of the cable (black dot: the vehicle end)")
     safe = lambda d: {k: (v if not isinstance(v, float) or math.isfinite(v) else None) for k, v in d.items()}  # noqa: E731
     (out / "metrics.json").write_text(json.dumps({
