@@ -335,3 +335,43 @@ fn the_accelerations_are_the_time_derivatives_of_the_velocities() {
         );
     }
 }
+
+#[test]
+fn the_two_ports_superpose() {
+    // ν̇ is affine in the external generalized force (M ν̇ = τ_ext + the rest), so
+    // with every one of the nine inputs non-zero the accelerations are those of
+    // the NED force alone plus those of the body force alone minus those of
+    // neither, to round-off.
+    let starts = [
+        (vr("phi"), 0.2),
+        (vr("theta"), 0.1),
+        (vr("psi"), -1.3),
+        (vr("v"), 0.1),
+        (vr("r"), -0.2),
+        (vr("att_x"), -0.2),
+        (vr("att_z"), 0.05),
+    ];
+    let ned = (["F_ext_n", "F_ext_e", "F_ext_d"].map(vr), [0.7, -0.4, 0.3]);
+    let body = (
+        ["X_ext", "Y_ext", "Z_ext", "K_ext", "M_ext", "N_ext"].map(vr),
+        [0.5, 0.2, -0.6, 0.03, -0.02, 0.04],
+    );
+    let accelerations = ["u_dot", "v_dot", "w_dot", "p_dot", "q_dot", "r_dot"];
+    let none = Slave::new("none", &starts);
+    let only_ned = Slave::new("ned", &starts);
+    only_ned.set(&ned.0, &ned.1);
+    let only_body = Slave::new("body", &starts);
+    only_body.set(&body.0, &body.1);
+    let both = Slave::new("both", &starts);
+    both.set(&ned.0, &ned.1);
+    both.set(&body.0, &body.1);
+    for a in accelerations {
+        let want = get(&only_ned, a) + get(&only_body, a) - get(&none, a);
+        let got = get(&both, a);
+        assert!(
+            (got - want).abs() < 1e-13,
+            "{a}: both ports {got}, superposed {want}"
+        );
+        assert!((got - get(&none, a)).abs() > 1e-3, "{a}: the forces act");
+    }
+}
