@@ -308,7 +308,7 @@ missions-tether: fmu $(VENV)/.installed
 # shared FMI layer (fmi/src/) one mutant at a time (-j 1: a 2-core machine),
 # building and testing each with the in-process Rust tests that exercise that
 # code: the library's unit tests, tests/physics.rs and
-# tests/physics_general_vehicle.rs, in the `mutants` profile (dev with
+# tests/physics_general_vehicle.rs and tests/ports.rs (in-process C API), in the `mutants` profile (dev with
 # opt-level 1: a mutant rebuilds incrementally in seconds and the tests run in
 # about a second, where the dev profile takes 50 s and release needs a full
 # LTO link). The C-API suites are not in the set: they load the built .so,
@@ -323,7 +323,7 @@ missions-tether: fmu $(VENV)/.installed
 # section of docs/reliability.md (tools/reliability.py --mutants).
 CARGO_MUTANTS_VERSION := 27.1.0
 MUTANTS_FILES ?= --file 'src/physics/*.rs' --file src/plant.rs --file src/fmu.rs --file 'fmi/src/**/*.rs'
-MUTANTS_TESTS := --cargo-arg=--lib --cargo-arg=--test=physics --cargo-arg=--test=physics_general_vehicle
+MUTANTS_TESTS := --cargo-arg=--lib --cargo-arg=--test=physics --cargo-arg=--test=physics_general_vehicle --cargo-arg=--test=ports
 MUTANTS_ARGS ?=
 .PHONY: mutants
 mutants:
