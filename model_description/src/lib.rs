@@ -9,6 +9,8 @@
 //! The structs hold the parts of the FMI 2.0 schema (FMI 2.0.4 §2.2) that the
 //! workspace uses; start values are kept exactly as written in the XML.
 
+pub mod table;
+
 use serde::Deserialize;
 use std::path::Path;
 
