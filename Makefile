@@ -306,24 +306,26 @@ missions-tether: fmu $(VENV)/.installed
 # make mutants: installs the pinned cargo-mutants and mutates the physics
 # (src/physics/), the plant (src/plant.rs), its FMI glue (src/fmu.rs) and the
 # shared FMI layer (fmi/src/) one mutant at a time (-j 1: a 2-core machine),
-# building and testing each with the in-process Rust tests that exercise that
-# code: the library's unit tests, tests/physics.rs and
-# tests/physics_general_vehicle.rs and tests/ports.rs (in-process C API), in the `mutants` profile (dev with
-# opt-level 1: a mutant rebuilds incrementally in seconds and the tests run in
-# about a second, where the dev profile takes 50 s and release needs a full
-# LTO link). The C-API suites are not in the set: they load the built .so,
-# which `cargo test` does not relink for each mutant, so they would test the
-# unmutated library. Excluded (-E): the Jacobian/gradient/linearization code of
-# Model Exchange, checked against finite differences through the .so by
-# tests/model_exchange.rs. It takes an hour or more, so it is not in CI (CI
-# replays the tests that kill the mutants). Narrow a run with, e.g.,
+# building and testing each with the Rust tests that exercise that code: the
+# library's unit tests, the in-process physics suites (tests/physics.rs,
+# tests/physics_general_vehicle.rs, tests/ports.rs) and the suites that load
+# the built library as an importer does (c_api, model_exchange, fmi3_c_api,
+# hardening, state_machine, abuse): `cargo test` compiles the crate's cdylib
+# into target/<profile>/deps with the rlib, and tests/loader loads that one,
+# so each mutant is tested through its own .so. The `mutants` profile is dev
+# with opt-level 1: a mutant rebuilds in about 3 s and the set runs in about
+# 3 s. Excluded (-E): the Jacobian/gradient/linearization functions of Model
+# Exchange (about 380 more mutants; tests/model_exchange.rs checks them
+# against central differences). A full run takes one to two hours here, so
+# it is not in CI (CI replays the tests that kill the mutants). Narrow a run
+# with, e.g.,
 #   make mutants MUTANTS_FILES="--file src/physics/rigid_body.rs"
 # and re-test only the mutants missed last time with MUTANTS_ARGS=--iterate.
 # The outcomes go to mutants/last_run.json (committed) and the mutation
 # section of docs/reliability.md (tools/reliability.py --mutants).
 CARGO_MUTANTS_VERSION := 27.1.0
 MUTANTS_FILES ?= --file 'src/physics/*.rs' --file src/plant.rs --file src/fmu.rs --file 'fmi/src/**/*.rs'
-MUTANTS_TESTS := --cargo-arg=--lib --cargo-arg=--test=physics --cargo-arg=--test=physics_general_vehicle --cargo-arg=--test=ports
+MUTANTS_TESTS := --cargo-arg=--lib $(foreach t,physics physics_general_vehicle ports c_api model_exchange fmi3_c_api hardening state_machine abuse,--cargo-arg=--test=$(t))
 MUTANTS_ARGS ?=
 .PHONY: mutants
 mutants:

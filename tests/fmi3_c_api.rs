@@ -1,12 +1,12 @@
-//! The FMI 3.0 API of the plant as an importer sees it: the built shared
-//! library `target/<profile>/libamc_rov_iv.so` (the same one that exports
-//! FMI 2.0) is loaded with `libloading`, every function is resolved by its
+//! The FMI 3.0 API of the plant as an importer sees it: the shared library
+//! that `cargo test` built (the same one that exports FMI 2.0; found by
+//! `loader::library_path`) is loaded with `libloading`, every function is resolved by its
 //! C name and called only through the resulting pointers, with the C
 //! signatures of `fmi3FunctionTypes.h` declared here, and a C-ABI
 //! `fmi3LogMessageCallback` records what the FMU reports.
-//!
-//! Build the library first: `cargo build --release --lib`.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+mod loader;
 
 use libloading::Library;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
@@ -200,16 +200,10 @@ const ALL: [&str; 75] = [
 fn library() -> &'static Library {
     static LIB: OnceLock<Library> = OnceLock::new();
     LIB.get_or_init(|| {
-        let exe = std::env::current_exe().unwrap();
-        let path: PathBuf = exe
-            .parent()
-            .unwrap()
-            .parent()
-            .unwrap()
-            .join("libamc_rov_iv.so");
+        let path = loader::library_path();
         assert!(
             path.is_file(),
-            "{} is missing: cargo build --release --lib",
+            "{} is missing: run `cargo build --lib` (`--release` for `cargo test --release`)",
             path.display()
         );
         // SAFETY: the FMU's library; loading it runs no initialisation with

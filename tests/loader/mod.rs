@@ -7,8 +7,7 @@
 //! declared here, not the crate's Rust API), and a C-ABI logger records what
 //! the FMU reports.
 //!
-//! Build the library first: `cargo build --release --lib` for
-//! `cargo test --release`, `cargo build --lib` for a debug `cargo test`.
+//! `cargo test` builds the library it loads (see [`library_path`]).
 #![allow(
     dead_code,
     clippy::unwrap_used,
@@ -284,18 +283,29 @@ pub fn profile_dir() -> PathBuf {
         .to_path_buf()
 }
 
-/// `target/<profile>/lib<package>.so` of the crate being tested, or the
-/// file `AMC_ROV_SO` names (the benchmarks compare builds that way).
+/// The shared library of the crate being tested, as the `cargo test` that
+/// built this test executable left it: `target/<profile>/deps/lib<package>.so`
+/// (cargo compiles the crate's `cdylib` there together with the `rlib` the
+/// test links, so the two always come from the same sources, also for a
+/// mutant under cargo-mutants), else `target/<profile>/lib<package>.so`
+/// (where `cargo build --lib` copies it), or the file `AMC_ROV_SO` names
+/// (the benchmarks and the cross-platform tests load other builds that way).
 pub fn library_path() -> PathBuf {
     if let Some(p) = std::env::var_os("AMC_ROV_SO") {
         return PathBuf::from(p);
     }
-    profile_dir().join(format!(
+    let name = format!(
         "{}{}{}",
         std::env::consts::DLL_PREFIX,
         env!("CARGO_PKG_NAME"),
         std::env::consts::DLL_SUFFIX
-    ))
+    );
+    let built_with_the_tests = profile_dir().join("deps").join(&name);
+    if built_with_the_tests.is_file() {
+        built_with_the_tests
+    } else {
+        profile_dir().join(name)
+    }
 }
 
 /// The function `name` of `lib`, as type `T`.
