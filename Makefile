@@ -310,7 +310,8 @@ missions-tether: fmu $(VENV)/.installed
 # library's unit tests, the in-process physics suites (tests/physics.rs,
 # tests/physics_general_vehicle.rs, tests/ports.rs) and the suites that load
 # the built library as an importer does (c_api, model_exchange, fmi3_c_api,
-# hardening, state_machine, abuse): `cargo test` compiles the crate's cdylib
+# hardening, state_machine, abuse) and the FMI layer's own tests (its unit
+# tests, fmi/tests/panic_guard.rs): `cargo test` compiles the crate's cdylib
 # into target/<profile>/deps with the rlib, and tests/loader loads that one,
 # so each mutant is tested through its own .so. The `mutants` profile is dev
 # with opt-level 1: a mutant rebuilds in about 3 s and the set runs in about
@@ -325,10 +326,10 @@ missions-tether: fmu $(VENV)/.installed
 # section of docs/reliability.md (tools/reliability.py --mutants).
 CARGO_MUTANTS_VERSION := 27.1.0
 MUTANTS_FILES ?= --file 'src/physics/*.rs' --file src/plant.rs --file src/fmu.rs --file 'fmi/src/**/*.rs'
-MUTANTS_TESTS := --cargo-arg=--lib $(foreach t,physics physics_general_vehicle ports c_api model_exchange fmi3_c_api hardening state_machine abuse,--cargo-arg=--test=$(t))
+MUTANTS_TESTS := --test-package amc_rov_iv --test-package fmi_export --cargo-arg=--lib $(foreach t,physics physics_general_vehicle ports c_api model_exchange fmi3_c_api hardening state_machine abuse panic_guard,--cargo-arg=--test=$(t))
 MUTANTS_ARGS ?=
 .PHONY: mutants
 mutants:
 	cargo mutants --version 2>/dev/null | grep -q '$(CARGO_MUTANTS_VERSION)' || cargo install --locked cargo-mutants --version $(CARGO_MUTANTS_VERSION)
-	-nice cargo mutants --profile mutants -j 1 --timeout 120 --build-timeout 900 --test-package amc_rov_iv $(MUTANTS_TESTS) $(MUTANTS_FILES) -E 'jacobian|gradient|linearize' -o target/mutants-run $(MUTANTS_ARGS)
-	python3 tools/reliability.py --mutants target/mutants-run/mutants.out/outcomes.json $(if $(findstring --iterate,$(MUTANTS_ARGS)),--merge)
+	-nice cargo mutants --profile mutants -j 1 --timeout 120 --build-timeout 900 -p amc_rov_iv -p fmi_export $(MUTANTS_TESTS) $(MUTANTS_FILES) -E 'jacobian|gradient|linearize' -o target/mutants-run $(MUTANTS_ARGS)
+	python3 tools/reliability.py --mutants target/mutants-run/mutants.out/outcomes.json $(if $(findstring --iterate,$(MUTANTS_ARGS)),--iterate)

@@ -162,7 +162,7 @@ impl Model for Plant {
     }
 
     fn set_time(&mut self, t: f64) {
-        self.set_me_time(t);
+        Plant::set_time(self, t);
     }
 
     fn get_continuous_states(&self, x: &mut [f64]) -> Result<(), String> {
@@ -314,7 +314,7 @@ fn step_failure(plant: &Plant, error: StepError, from: f64, step: f64) -> StepFa
             plant.parameters().h_max
         )),
         StepError::ToleranceNotMet => StepFailure::Refused(format!(
-            "the adaptive solver (solver = 2) cannot meet its tolerance {} over the step of {step} s (its error control kept rejecting until the step fell below 1e-12 of it or {MAX_SUBSTEPS} attempts were used: stiff parameters or a tolerance below round-off); the state before the step is kept; loosen the tolerance, lower h_max or use solver = 1",
+            "the adaptive solver (solver = 2) cannot meet its tolerance {:e} over the step of {step} s (its error control kept rejecting until the step fell below 1e-12 of it or {MAX_SUBSTEPS} attempts were used: stiff parameters or a tolerance below round-off); the state before the step is kept; loosen the tolerance, lower h_max or use solver = 1",
             plant.tolerance()
         )),
         StepError::NonFinite { after } => StepFailure::Failed(format!(

@@ -205,17 +205,14 @@ impl Plant {
         Plant::default()
     }
 
-    /// Whether [`Plant::initialize`] has succeeded.
-    pub fn is_initialized(&self) -> bool {
-        self.vehicle.is_some()
-    }
-
     /// Current simulation time \[s\].
     pub fn time(&self) -> f64 {
         self.snap.time
     }
 
-    /// Sets the simulation time (start time, or the importer's time).
+    /// Sets the simulation time: the start time, or in Model Exchange the
+    /// importer's time (the model is autonomous, so only the reported time
+    /// changes).
     pub fn set_time(&mut self, t: f64) {
         self.snap.time = t;
     }
@@ -469,12 +466,6 @@ impl Plant {
     /// computed from the normalized quaternion of the importer's state.
     pub fn use_model_exchange(&mut self) {
         self.model_exchange = true;
-    }
-
-    /// Sets the time (Model Exchange: the model is autonomous, so only the
-    /// reported time changes).
-    pub fn set_me_time(&mut self, t: f64) {
-        self.snap.time = t;
     }
 
     /// Sets the continuous states (Model Exchange, [`StateVector`] order;

@@ -768,3 +768,156 @@ fn debug_logging_reports_calls() {
     assert_eq!(fmu.step(5.0, 0.01), ERROR);
     fmu.importer.assert_error(&["fmi2DoStep"]);
 }
+
+/// Runs 2 s of a manoeuvre that exercises all three thrusters (surge, turn,
+/// heave) in steps of 0.5 s on an instance set up with `tolerance` (`None`:
+/// the importer defines none) and the integer parameter `solver`, with
+/// `h_max` as the largest internal step; returns the 12 pose and velocity
+/// outputs at the end.
+fn manoeuvre_outputs(tolerance: Option<f64>, solver: c_int, h_max: f64) -> Vec<f64> {
+    let fmu = Fmu::new("manoeuvre");
+    assert_eq!(fmu.set_int(vr("solver"), solver), OK);
+    assert_eq!(fmu.set_named("h_max", h_max), OK);
+    // SAFETY: `fmu.c` is a live instance.
+    let status = unsafe {
+        (api().setup_experiment)(
+            fmu.c,
+            c_int::from(tolerance.is_some()),
+            tolerance.unwrap_or(0.0),
+            0.0,
+            FALSE,
+            0.0,
+        )
+    };
+    assert_eq!(status, OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    assert_eq!(fmu.set(&vrs(&["u1", "u2", "u3"]), &[12.0, -6.0, 8.0]), OK);
+    let mut t = 0.0;
+    for _ in 0..4 {
+        assert_eq!(fmu.step(t, 0.5), OK);
+        t += 0.5;
+    }
+    fmu.get_ok(&vrs(&[
+        "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+    ]))
+}
+
+#[test]
+fn the_setup_tolerance_is_the_adaptive_solvers_error_target() {
+    // The reference: RK4 with 0.1 ms substeps, whose global error (of order
+    // h⁴) is far below anything compared here.
+    let reference = manoeuvre_outputs(None, 1, 1e-4);
+    let error = |tolerance: Option<f64>| {
+        manoeuvre_outputs(tolerance, 2, 0.5)
+            .iter()
+            .zip(&reference)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    let loose = error(Some(1e-3));
+    let tight = error(Some(1e-11));
+    let default = error(None);
+    println!(
+        "max |error| against RK4: tolerance 1e-3 {loose:e}, default {default:e}, 1e-11 {tight:e}"
+    );
+    // Dormand-Prince's error control keeps the local error per step near
+    // the tolerance: eight decades of tolerance must show as several decades
+    // of global error, and the default (1e-8) must lie in between.
+    assert!(
+        tight < 1e-7 && loose > 1e3 * tight,
+        "max |error| with tolerance 1e-3: {loose:e}, with 1e-11: {tight:e}"
+    );
+    assert!(
+        tight < default && default < loose,
+        "max |error| with the default tolerance {default:e} is not between {tight:e} and {loose:e}"
+    );
+}
+
+#[test]
+fn integer_and_string_parameters_read_back_what_was_set() {
+    // Getters are allowed from initialization mode on (FMI 2.0 CS).
+    let default = Fmu::new("read_back_default");
+    assert_eq!(default.setup(0.0, None), OK);
+    assert_eq!(default.enter(), OK);
+    assert_eq!(
+        default.get_int(vr("solver")),
+        (OK, start("solver") as c_int)
+    );
+    let fmu = Fmu::new("read_back");
+    assert_eq!(fmu.set_int(vr("solver"), 2), OK);
+    let file = c"vehicle.toml";
+    assert_eq!(fmu.set_str(vr("parameter_file"), Some(file)), OK);
+    assert_eq!(fmu.setup(0.0, None), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.get_int(vr("solver")), (OK, 2));
+    assert_eq!(
+        fmu.get_str(vr("parameter_file")),
+        (OK, Some("vehicle.toml".to_string()))
+    );
+}
+
+#[test]
+fn the_start_time_of_setup_experiment_is_the_fmu_time() {
+    let fmu = Fmu::new("start_time");
+    assert_eq!(fmu.setup(5.0, None), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    assert_eq!(fmu.now(), 5.0);
+    // The first communication point is the start time, not 0.
+    assert_eq!(fmu.step(0.0, 0.1), ERROR);
+    assert_eq!(fmu.step(5.0, 0.1), OK);
+    assert!((fmu.now() - 5.1).abs() < 1e-12, "time {}", fmu.now());
+}
+
+#[test]
+fn the_thrust_lag_states_are_the_delivered_thrusts() {
+    // Three different voltages, so that each lag state is told apart from
+    // the others: the locals T1_lag..T3_lag are the continuous states the
+    // outputs T1..T3 report for the (default, lagged) thrusters.
+    let fmu = Fmu::new("lag_states");
+    fmu.initialize();
+    assert_eq!(fmu.set(&vrs(&["u1", "u2", "u3"]), &[12.0, -6.0, 8.0]), OK);
+    let mut t = 0.0;
+    for _ in 0..30 {
+        assert_eq!(fmu.step(t, 0.01), OK);
+        t += 0.01;
+    }
+    let lag = fmu.get_ok(&vrs(&["T1_lag", "T2_lag", "T3_lag"]));
+    let thrust = fmu.get_ok(&vrs(&["T1", "T2", "T3"]));
+    assert_eq!(lag, thrust);
+    assert!(
+        lag[0] > 0.0 && lag[1] < 0.0 && lag[2] > 0.0 && lag[0] != lag[2],
+        "lag states {lag:?}"
+    );
+}
+
+#[test]
+fn step_refusals_name_the_values_that_caused_them() {
+    // More substeps than the limit of 1e6: 2500 s at h_max = 2 ms needs 1.25e6.
+    let fmu = Fmu::new("substep_limit");
+    assert_eq!(fmu.set_named("h_max", 0.002), OK);
+    fmu.initialize();
+    assert_eq!(fmu.step(0.0, 2500.0), ERROR);
+    fmu.importer
+        .assert_error(&["fmi2DoStep", "h_max = 0.002 s", "1250000 substeps"]);
+    assert_eq!(fmu.now(), 0.0);
+
+    // A tolerance far below round-off cannot be met by the adaptive solver.
+    let strict = Fmu::new("tolerance_not_met");
+    assert_eq!(strict.set_int(vr("solver"), 2), OK);
+    // SAFETY: `strict.c` is a live instance.
+    let status = unsafe { (api().setup_experiment)(strict.c, TRUE, 1e-30, 0.0, FALSE, 0.0) };
+    assert_eq!(status, OK);
+    assert_eq!(strict.enter(), OK);
+    assert_eq!(strict.exit(), OK);
+    assert_eq!(
+        strict.set(&vrs(&["u1", "u2", "u3"]), &[12.0, -6.0, 8.0]),
+        OK
+    );
+    assert_eq!(strict.step(0.0, 0.1), ERROR);
+    strict
+        .importer
+        .assert_error(&["fmi2DoStep", "cannot meet its tolerance 1e-30"]);
+    assert_eq!(strict.now(), 0.0);
+}

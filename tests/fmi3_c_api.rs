@@ -20,6 +20,9 @@ const ERROR: c_int = 3;
 type Instance = *mut c_void;
 type State = *mut c_void;
 type Vr = u32;
+/// The value reference of the independent variable `time` in the FMI 3.0
+/// model description (no FMI 2.0 variable has it).
+const TIME: Vr = 0;
 /// `fmi3Boolean` is C `bool`: one byte.
 type Bool = u8;
 
@@ -673,6 +676,8 @@ fn model_exchange_calling_sequence() {
             );
             assert_eq!((ev, term), (0, 0));
         }
+        // The independent variable reads back the time the importer set.
+        assert_eq!(fmu.get(&[TIME]), (OK, vec![k as f64 * h]));
     }
     assert_eq!(fmu.array("fmi3GetContinuousStates", n), (OK, x.clone()));
     assert!((fmu.get(&[vr("x")]).1[0] - 0.003).abs() < 1e-4);

@@ -216,3 +216,50 @@ fn thrust_output_feeds_through_the_voltage_only_without_lag() {
         }
     }
 }
+
+#[test]
+fn model_exchange_restores_refuse_the_quaternion_norms_its_setter_refuses() {
+    // A Model Exchange state holds the importer's unnormalized quaternion;
+    // fmi2SetContinuousStates refuses a norm at or below 1e-3 (no attitude
+    // can be computed from it) and a restored FMU state must draw the line at
+    // the same place: a norm of exactly 1e-3 refused by both, one just above
+    // it accepted by both.
+    let at_limit = 1e-3_f64;
+    assert_eq!(
+        (at_limit * at_limit).sqrt(),
+        at_limit,
+        "the norm of (1e-3, 0, 0, 0) is 1e-3 exactly"
+    );
+    for (w, expected) in [(at_limit, ERROR), (at_limit * (1.0 + 1e-12), OK)] {
+        let fmu = Fmu::model_exchange("me_norm");
+        fmu.initialize();
+        fmu.to_continuous_time();
+        let (_, mut x) = fmu.read_array(api().get_continuous_states, 16);
+        let bytes = fmu.fingerprint().expect("serialized state");
+        let n = bytes.len();
+        let mut forged = bytes.clone();
+        for (k, v) in [w, 0.0, 0.0, 0.0].into_iter().enumerate() {
+            write(&mut forged, state_offset(n, QUAT + k), v);
+            x[QUAT + k] = v;
+        }
+        assert_eq!(
+            fmu.set_states(&x),
+            expected,
+            "fmi2SetContinuousStates, w = {w:e}"
+        );
+        assert_eq!(
+            deserialize_and_set(&fmu, &recrc(forged)),
+            (OK, Some(expected)),
+            "restored state, w = {w:e}"
+        );
+        if expected == ERROR {
+            assert!(
+                fmu.importer
+                    .error_with(&["quaternion", "above 0.001"])
+                    .is_some(),
+                "log: {:#?}",
+                fmu.importer.entries()
+            );
+        }
+    }
+}

@@ -423,12 +423,14 @@ OUTCOME_NAMES = {
 }
 
 
-def record_mutants(outcomes_path: Path, merge: bool) -> dict:
-    """Condenses cargo-mutants' ``outcomes.json`` into the committed record;
-    with ``merge`` (a ``--iterate`` run, which re-tests only the mutants not
-    caught before) the earlier record's other mutants keep their outcome."""
+def record_mutants(outcomes_path: Path, iterate: bool) -> dict:
+    """Condenses cargo-mutants' ``outcomes.json`` into the committed record.
+    A run replaces the earlier outcomes of the files it mutated and keeps
+    those of the other files; an ``--iterate`` run (which re-tests only the
+    mutants not caught before) replaces just the mutants it tested. Each
+    mutant keeps the start time of the run that tested it."""
     data = json.loads(outcomes_path.read_text())
-    mutants, baseline = [], None
+    mutants, baseline, command = [], None, None
     for o in data["outcomes"]:
         scenario = o["scenario"]
         if scenario == "Baseline":
@@ -441,6 +443,7 @@ def record_mutants(outcomes_path: Path, merge: bool) -> dict:
             "name": m["name"],
             "file": m["file"],
             "outcome": OUTCOME_NAMES.get(o["summary"], o["summary"]),
+            "run": data.get("start_time"),
         })
     previous = json.loads(MUTANTS_RECORD.read_text()) if MUTANTS_RECORD.is_file() else {}
     record = {
@@ -452,16 +455,20 @@ def record_mutants(outcomes_path: Path, merge: bool) -> dict:
         "commit": os.environ.get("MUTANTS_COMMIT") or git("rev-parse", "--short", "HEAD")
         or "unknown",
         "baseline": baseline,
-        "test_command": previous.get("test_command") if baseline is None else command,
-        "mutants": mutants,
+        "test_command": command if command is not None else previous.get("test_command"),
     }
-    if merge and previous:
-        merged = {m["name"]: m for m in previous["mutants"]}
-        for m in mutants:
-            merged[m["name"]] = m
-        record["mutants"] = sorted(merged.values(), key=lambda m: m["name"])
+    earlier = previous.get("mutants", [])
+    if iterate:
+        tested = {m["name"] for m in mutants}
+        kept = [m for m in earlier if m["name"] not in tested]
+    else:
+        files = {m["file"] for m in mutants}
+        kept = [m for m in earlier if m["file"] not in files]
+    for m in kept:
+        m.setdefault("run", None)
+    record["mutants"] = sorted(kept + mutants, key=lambda m: m["name"])
     c = Counter(m["outcome"] for m in record["mutants"])
-    record["history"] = (previous.get("history", []) if merge else []) + [{
+    record["history"] = previous.get("history", []) + [{
         "start": record["start"],
         "commit": record["commit"],
         "test_command": record["test_command"],
@@ -492,33 +499,42 @@ def mutation_section() -> tuple[list[str], bool]:
     mutants = rec["mutants"]
     files = sorted({m["file"] for m in mutants})
     c = Counter(m["outcome"] for m in mutants)
+    runs = {h["start"]: h for h in rec.get("history", [])}
+
+    def run_of(ms: list[dict]) -> str:
+        starts = sorted({m.get("run") or "" for m in ms})
+        return ", ".join(f"`{runs[r]['commit']}`" if r in runs else "earlier" for r in starts)
+
     out += [
         f"`make mutants` ran cargo-mutants {rec['cargo_mutants']} (last run started "
         f"{rec['start']}, on commit `{rec['commit']}`; baseline: "
-        f"{rec['baseline']}) over {len(files)} files: "
-        + ", ".join(f"`{f}`" for f in files) + ". Each mutant (an operator, a sign or "
-        "a function body replaced) is built and tested with `cargo "
-        f"{rec['test_command']}`.",
+        f"{rec['baseline']}) over {len(files)} files so far. Each mutant (an operator, "
+        "a sign or a function body replaced) is built and tested with the test command "
+        "of the run that tested it (the runs are listed below; the last one used `cargo "
+        f"{rec['test_command']}`).",
         "",
-        "| file | mutants | caught | missed | timeout | unviable | score |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        "| file | mutants | caught | missed | timeout | unviable | score | run (commit) |",
+        "|---|---:|---:|---:|---:|---:|---:|---|",
     ]
     for f in files:
         ms = [m for m in mutants if m["file"] == f]
         k = Counter(m["outcome"] for m in ms)
         out.append(f"| `{f}` | {len(ms)} | {k['caught']} | {k['missed']} | "
-                   f"{k['timeout']} | {k['unviable']} | {score(ms)} |")
+                   f"{k['timeout']} | {k['unviable']} | {score(ms)} | {run_of(ms)} |")
     out += [
         f"| **all** | {len(mutants)} | {c['caught']} | {c['missed']} | {c['timeout']} | "
-        f"{c['unviable']} | **{score(mutants)}** |",
+        f"{c['unviable']} | **{score(mutants)}** | |",
         "",
         "Score = (caught + timeout) / (caught + missed + timeout): a timeout (the "
         "tests hang on the mutant, stopped after 120 s) counts as detected, since a "
-        "hanging test fails CI; unviable mutants (that do not compile) do not count. Not mutated (`-E`): the Jacobian, gradient and "
-        "linearization functions of Model Exchange, which only the directional "
-        "derivatives use; tests/model_exchange.rs checks them against central finite "
-        "differences through the built library, which the fast test set cannot "
-        "load per mutant (`cargo test` does not relink the `.so`).",
+        "hanging test fails CI; unviable mutants (that do not compile) do not count. "
+        "Since commit `5e90e3d` the test set includes the suites that load the built "
+        "library as an importer does (c_api, model_exchange, fmi3_c_api, hardening, "
+        "state_machine, abuse): `cargo test` compiles the mutant's cdylib into "
+        "`target/<profile>/deps` and `tests/loader` loads that one. Runs before it "
+        "used the in-process suites only. Not mutated (`-E`): the Jacobian, gradient "
+        "and linearization functions of Model Exchange (about 380 mutants more; "
+        "tests/model_exchange.rs checks them against central differences).",
         "",
     ]
     default_set = sorted({str(p.relative_to(ROOT)) for p in
@@ -578,7 +594,7 @@ START = time.time()
 def main() -> int:
     os.chdir(ROOT)
     if len(sys.argv) in (3, 4) and sys.argv[1] == "--mutants":
-        record_mutants(Path(sys.argv[2]), merge=sys.argv[3:] == ["--merge"])
+        record_mutants(Path(sys.argv[2]), iterate=sys.argv[3:] == ["--iterate"])
         rewrite_mutation_section()
         print(f"wrote {MUTANTS_RECORD.relative_to(ROOT)} and the mutation section of "
               f"{OUT.relative_to(ROOT)}")
