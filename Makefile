@@ -320,16 +320,27 @@ missions-tether: fmu $(VENV)/.installed
 # against central differences). A full run takes one to two hours here, so
 # it is not in CI (CI replays the tests that kill the mutants). Narrow a run
 # with, e.g.,
-#   make mutants MUTANTS_FILES="--file src/physics/rigid_body.rs"
+#   make mutants MUTANTS_PLANT_FILES="--file src/physics/rigid_body.rs" MUTANTS_FMI_FILES=
 # and re-test only the mutants missed last time with MUTANTS_ARGS=--iterate.
 # The outcomes go to mutants/last_run.json (committed) and the mutation
 # section of docs/reliability.md (tools/reliability.py --mutants).
 CARGO_MUTANTS_VERSION := 27.1.0
-MUTANTS_FILES ?= --file 'src/physics/*.rs' --file src/plant.rs --file src/fmu.rs --file 'fmi/src/**/*.rs'
-MUTANTS_TESTS := --test-package amc_rov_iv --test-package fmi_export --cargo-arg=--lib $(foreach t,physics physics_general_vehicle ports c_api model_exchange fmi3_c_api hardening state_machine abuse panic_guard,--cargo-arg=--test=$(t))
+MUTANTS_PLANT_FILES ?= --file 'src/physics/*.rs' --file src/plant.rs --file src/fmu.rs
+MUTANTS_FMI_FILES ?= --file 'fmi/src/**/*.rs'
+MUTANTS_SUITES := physics physics_general_vehicle ports c_api model_exchange fmi3_c_api hardening state_machine abuse
+MUTANTS_PLANT_TESTS := --test-package amc_rov_iv --cargo-arg=--lib $(foreach t,$(MUTANTS_SUITES),--cargo-arg=--test=$(t))
+MUTANTS_FMI_TESTS := --test-package amc_rov_iv,fmi_export --cargo-arg=--lib $(foreach t,$(MUTANTS_SUITES) panic_guard,--cargo-arg=--test=$(t))
+MUTANTS_OPTIONS := --profile mutants -j 1 --timeout 120 --build-timeout 900 -E 'jacobian|gradient|linearize'
 MUTANTS_ARGS ?=
+MUTANTS_RECORD = python3 tools/reliability.py --mutants $(1)/mutants.out/outcomes.json $(if $(findstring --iterate,$(MUTANTS_ARGS)),--iterate)
 .PHONY: mutants
 mutants:
 	cargo mutants --version 2>/dev/null | grep -q '$(CARGO_MUTANTS_VERSION)' || cargo install --locked cargo-mutants --version $(CARGO_MUTANTS_VERSION)
-	-nice cargo mutants --profile mutants -j 1 --timeout 120 --build-timeout 900 -p amc_rov_iv -p fmi_export $(MUTANTS_TESTS) $(MUTANTS_FILES) -E 'jacobian|gradient|linearize' -o target/mutants-run $(MUTANTS_ARGS)
-	python3 tools/reliability.py --mutants target/mutants-run/mutants.out/outcomes.json $(if $(findstring --iterate,$(MUTANTS_ARGS)),--iterate)
+	$(if $(strip $(MUTANTS_PLANT_FILES)),-nice cargo mutants $(MUTANTS_OPTIONS) -p amc_rov_iv $(MUTANTS_PLANT_TESTS) $(MUTANTS_PLANT_FILES) -o target/mutants-run $(MUTANTS_ARGS))
+	$(if $(strip $(MUTANTS_PLANT_FILES)),$(call MUTANTS_RECORD,target/mutants-run))
+	@# cargo-mutants' own baseline tests only the mutated package (fmi_export),
+	@# which lacks the plant's test targets: the unmutated tree is tested here
+	@# with the same command instead, and cargo-mutants' baseline is skipped.
+	$(if $(strip $(MUTANTS_FMI_FILES)),nice cargo test --profile mutants -p amc_rov_iv -p fmi_export --lib $(foreach t,$(MUTANTS_SUITES) panic_guard,--test=$(t)) -q)
+	$(if $(strip $(MUTANTS_FMI_FILES)),-nice cargo mutants $(MUTANTS_OPTIONS) --baseline skip -p fmi_export $(MUTANTS_FMI_TESTS) $(MUTANTS_FMI_FILES) -o target/mutants-run-fmi $(MUTANTS_ARGS))
+	$(if $(strip $(MUTANTS_FMI_FILES)),$(call MUTANTS_RECORD,target/mutants-run-fmi))

@@ -127,167 +127,66 @@ if not ok:
 print(f"check_memory: OK in {int(vg_ms) / 1000:.1f} s under valgrind; wrote {out}")
 PY
 
-# The controller FMU (amc_rov_pid): its C-API tests (controller/tests/c_api.rs:
-# every call through the dlopen'ed libamc_rov_pid.so, FMU states, corrupt
-# states, bad waypoints, 6 000 random calls) under the same valgrind options.
-# valgrind's exit status is 1 on any error or definitely lost byte, else the
-# test binary's own (0 only if every test passed).
-ctl_bin="$(cargo test --release -p amc_rov_pid --test c_api --no-run --message-format=json 2>/dev/null |
-    python3 -c 'import json, sys
+# The C-API test suites of the other FMUs, and the plant's FMI 3.0 suite, each
+# run once under the same valgrind options. valgrind's exit status is 1 on
+# any error or definitely lost byte, else the test binary's own (0 only if
+# every test passed).
+#
+# valgrind_suite LABEL PACKAGE TEST [TEST ARGS...]: builds PACKAGE's test
+# TEST (`cargo test --release`), runs it single-threaded under valgrind and
+# fails the check on any error, lost byte or failed test.
+valgrind_suite() {
+    local label="$1" package="$2" test="$3"
+    shift 3
+    local bin
+    bin="$(cargo test --release -p "$package" --test "$test" --no-run --message-format=json 2>/dev/null |
+        python3 -c 'import json, sys
+package, test = sys.argv[1:]
 for line in sys.stdin:
     m = json.loads(line)
-    if (m.get("reason") == "compiler-artifact" and m["target"]["name"] == "c_api"
-            and "amc_rov_pid" in m["package_id"] and m.get("executable")):
-        print(m["executable"])')"
-if [ ! -x "$ctl_bin" ]; then
-    echo "check_memory: could not build controller/tests/c_api.rs" >&2
-    exit 1
-fi
-ctl_log="$out_dir/memory_controller_valgrind.log"
-echo "check_memory: valgrind, the controller's C-API tests"
-t0=$(now_ms)
-ctl_status=0
-"${vg[@]}" --log-file="$ctl_log" "$ctl_bin" --test-threads=1 -q \
-    >"$out_dir/memory_controller.out" 2>&1 || ctl_status=$?
-ctl_ms=$(( $(now_ms) - t0 ))
-sed -n 's/^==[0-9]*== *//; /definitely lost:\|indirectly lost:\|possibly lost:\|ERROR SUMMARY\|All heap blocks were freed/p' \
-    "$ctl_log" | sed 's/^/  /'
-if [ "$ctl_status" -ne 0 ]; then
-    cat "$out_dir/memory_controller.out"
-    echo "check_memory: controller FAILED (status $ctl_status; see $ctl_log)"
-    exit 1
-fi
-echo "check_memory: controller OK in $(( ctl_ms / 1000 )) s under valgrind"
+    if (m.get("reason") == "compiler-artifact" and m["target"]["name"] == test
+            and package in m["package_id"] and m.get("executable")):
+        print(m["executable"])' "$package" "$test")"
+    if [ ! -x "$bin" ]; then
+        echo "check_memory: could not build the test $test of $package" >&2
+        exit 1
+    fi
+    local log="$out_dir/memory_${package}_${test}_valgrind.log"
+    local out="$out_dir/memory_${package}_${test}.out"
+    echo "check_memory: valgrind, $label"
+    local t0 status=0
+    t0=$(now_ms)
+    "${vg[@]}" --log-file="$log" "$bin" --test-threads=1 -q "$@" >"$out" 2>&1 || status=$?
+    local ms=$(( $(now_ms) - t0 ))
+    sed -n 's/^==[0-9]*== *//; /definitely lost:\|indirectly lost:\|possibly lost:\|ERROR SUMMARY\|All heap blocks were freed/p' \
+        "$log" | sed 's/^/  /'
+    if [ "$status" -ne 0 ]; then
+        cat "$out"
+        echo "check_memory: $label FAILED (status $status; see $log)"
+        exit 1
+    fi
+    echo "check_memory: $label OK in $(( ms / 1000 )) s under valgrind"
+}
 
-# The plant's FMI 3.0 API (tests/fmi3_c_api.rs: Co-Simulation and Model
-# Exchange life cycles through the dlopen'ed libamc_rov_iv.so, FMU states
-# got, restored, serialized, deserialized and freed, every bit flip of a
-# serialized state refused, NULL pointers, refused instantiations) under the
-# same valgrind options.
-fmi3_bin="$(cargo test --release --test fmi3_c_api --no-run --message-format=json 2>/dev/null |
-    python3 -c 'import json, sys
-for line in sys.stdin:
-    m = json.loads(line)
-    if (m.get("reason") == "compiler-artifact" and m["target"]["name"] == "fmi3_c_api"
-            and m.get("executable")):
-        print(m["executable"])')"
-if [ ! -x "$fmi3_bin" ]; then
-    echo "check_memory: could not build tests/fmi3_c_api.rs" >&2
-    exit 1
-fi
-fmi3_log="$out_dir/memory_fmi3_valgrind.log"
-echo "check_memory: valgrind, the plant's FMI 3.0 C-API tests"
-t0=$(now_ms)
-fmi3_status=0
-"${vg[@]}" --log-file="$fmi3_log" "$fmi3_bin" --test-threads=1 -q \
-    >"$out_dir/memory_fmi3.out" 2>&1 || fmi3_status=$?
-fmi3_ms=$(( $(now_ms) - t0 ))
-sed -n 's/^==[0-9]*== *//; /definitely lost:\|indirectly lost:\|possibly lost:\|ERROR SUMMARY\|All heap blocks were freed/p' \
-    "$fmi3_log" | sed 's/^/  /'
-if [ "$fmi3_status" -ne 0 ]; then
-    cat "$out_dir/memory_fmi3.out"
-    echo "check_memory: FMI 3.0 FAILED (status $fmi3_status; see $fmi3_log)"
-    exit 1
-fi
-echo "check_memory: FMI 3.0 OK in $(( fmi3_ms / 1000 )) s under valgrind"
-
-# --- Tether FMU (issue 14; docs/tether.md) ---
-# The tether FMU (amc_rov_tether): its C-API tests (tether/tests/c_api.rs:
-# every call through the dlopen'ed libamc_rov_tether.so, FMU states got,
-# restored, serialized and deserialized across instances, corrupt and
-# truncated states, bad parameters, 3 000 random calls) under the same
-# valgrind options; the seabed test is skipped here (physics, 3 000 steps:
-# minutes under valgrind, no further calls of the API).
-tether_bin="$(cargo test --release -p amc_rov_tether --test c_api --no-run --message-format=json 2>/dev/null |
-    python3 -c 'import json, sys
-for line in sys.stdin:
-    m = json.loads(line)
-    if (m.get("reason") == "compiler-artifact" and m["target"]["name"] == "c_api"
-            and "amc_rov_tether" in m["package_id"] and m.get("executable")):
-        print(m["executable"])')"
-if [ ! -x "$tether_bin" ]; then
-    echo "check_memory: could not build tether/tests/c_api.rs" >&2
-    exit 1
-fi
-tether_log="$out_dir/memory_tether_valgrind.log"
-echo "check_memory: valgrind, the tether's C-API tests"
-t0=$(now_ms)
-tether_status=0
-"${vg[@]}" --log-file="$tether_log" "$tether_bin" --test-threads=1 -q --skip the_seabed_holds \
-    >"$out_dir/memory_tether.out" 2>&1 || tether_status=$?
-tether_ms=$(( $(now_ms) - t0 ))
-sed -n 's/^==[0-9]*== *//; /definitely lost:\|indirectly lost:\|possibly lost:\|ERROR SUMMARY\|All heap blocks were freed/p' \
-    "$tether_log" | sed 's/^/  /'
-if [ "$tether_status" -ne 0 ]; then
-    cat "$out_dir/memory_tether.out"
-    echo "check_memory: tether FAILED (status $tether_status; see $tether_log)"
-    exit 1
-fi
-echo "check_memory: tether OK in $(( tether_ms / 1000 )) s under valgrind"
-
-# --- Sensors FMU (issue 13) ---------------------------------------------------
-# The sensor FMU (amc_rov_sensors): its C-API tests (sensors/tests/c_api.rs:
-# life cycles through the dlopen'ed libamc_rov_sensors.so, FMU states got,
-# restored, serialized, deserialized and freed, every bit flip of a state
-# refused, forged states, NULL pointers, random call sequences) under the
-# same valgrind options.
-sen_bin="$(cargo test --release -p amc_rov_sensors --test c_api --no-run --message-format=json 2>/dev/null |
-    python3 -c 'import json, sys
-for line in sys.stdin:
-    m = json.loads(line)
-    if (m.get("reason") == "compiler-artifact" and m["target"]["name"] == "c_api"
-            and m.get("executable") and "amc_rov_sensors" in m["package_id"]):
-        print(m["executable"])')"
-if [ ! -x "$sen_bin" ]; then
-    echo "check_memory: could not build sensors/tests/c_api.rs" >&2
-    exit 1
-fi
-sen_log="$out_dir/memory_sensors_valgrind.log"
-echo "check_memory: valgrind, the sensor FMU's C-API tests"
-t0=$(now_ms)
-sen_status=0
-"${vg[@]}" --log-file="$sen_log" "$sen_bin" --test-threads=1 -q \
-    >"$out_dir/memory_sensors.out" 2>&1 || sen_status=$?
-sen_ms=$(( $(now_ms) - t0 ))
-sed -n 's/^==[0-9]*== *//; /definitely lost:\|indirectly lost:\|possibly lost:\|ERROR SUMMARY\|All heap blocks were freed/p' \
-    "$sen_log" | sed 's/^/  /'
-if [ "$sen_status" -ne 0 ]; then
-    cat "$out_dir/memory_sensors.out"
-    echo "check_memory: sensors FAILED (status $sen_status; see $sen_log)"
-    exit 1
-fi
-echo "check_memory: sensors OK in $(( sen_ms / 1000 )) s under valgrind"
-# --- end Sensors FMU -----------------------------------------------------------
-
-# --- Navigation FMU (issue 13) ----------------------------------------------
-# The navigation FMU (amc_rov_nav): its C-API tests (nav/tests/c_api.rs: life
-# cycles through the dlopen'ed libamc_rov_nav.so, FMU states got, restored,
-# serialized into another instance, every bit flip of a serialized state
-# refused, forged states, NULL pointers, 6 000 random calls) under the same
-# valgrind options.
-nav_bin="$(cargo test --release -p amc_rov_nav --test c_api --no-run --message-format=json 2>/dev/null |
-    python3 -c 'import json, sys
-for line in sys.stdin:
-    m = json.loads(line)
-    if (m.get("reason") == "compiler-artifact" and m["target"]["name"] == "c_api"
-            and m["package_id"].find("amc_rov_nav") >= 0 and m.get("executable")):
-        print(m["executable"])')"
-if [ ! -x "$nav_bin" ]; then
-    echo "check_memory: could not build nav/tests/c_api.rs" >&2
-    exit 1
-fi
-nav_log="$out_dir/memory_nav_valgrind.log"
-echo "check_memory: valgrind, the navigation FMU's C-API tests"
-t0=$(now_ms)
-nav_status=0
-"${vg[@]}" --log-file="$nav_log" "$nav_bin" --test-threads=1 -q \
-    >"$out_dir/memory_nav.out" 2>&1 || nav_status=$?
-nav_ms=$(( $(now_ms) - t0 ))
-sed -n 's/^==[0-9]*== *//; /definitely lost:\|indirectly lost:\|possibly lost:\|ERROR SUMMARY\|All heap blocks were freed/p' \
-    "$nav_log" | sed 's/^/  /'
-if [ "$nav_status" -ne 0 ]; then
-    cat "$out_dir/memory_nav.out"
-    echo "check_memory: navigation FMU FAILED (status $nav_status; see $nav_log)"
-    exit 1
-fi
-echo "check_memory: navigation FMU OK in $(( nav_ms / 1000 )) s under valgrind"
+# The controller (controller/tests/c_api.rs): every call through the
+# dlopen'ed libamc_rov_pid.so, FMU states, corrupt states, bad waypoints,
+# 6 000 random calls.
+valgrind_suite "the controller's C-API tests" amc_rov_pid c_api
+# The plant's FMI 3.0 API (tests/fmi3_c_api.rs): Co-Simulation and Model
+# Exchange life cycles, FMU states got, restored, serialized, deserialized
+# and freed, every bit flip of a serialized state refused, NULL pointers,
+# refused instantiations.
+valgrind_suite "the plant's FMI 3.0 C-API tests" amc_rov_iv fmi3_c_api
+# The tether (tether/tests/c_api.rs; issue 14): FMU states across instances,
+# corrupt and truncated states, bad parameters, 3 000 random calls; the
+# seabed test is skipped (physics, 3 000 steps: minutes under valgrind, no
+# further calls of the API).
+valgrind_suite "the tether's C-API tests" amc_rov_tether c_api --skip the_seabed_holds
+# The sensors (sensors/tests/c_api.rs; issue 13): life cycles, FMU states,
+# every bit flip of a state refused, forged states, NULL pointers, random
+# call sequences.
+valgrind_suite "the sensor FMU's C-API tests" amc_rov_sensors c_api
+# The navigation filter (nav/tests/c_api.rs; issue 13): life cycles, FMU
+# states serialized into another instance, every bit flip refused, forged
+# states, NULL pointers, 6 000 random calls.
+valgrind_suite "the navigation FMU's C-API tests" amc_rov_nav c_api

@@ -439,6 +439,10 @@ def record_mutants(outcomes_path: Path, iterate: bool) -> dict:
             command = shlex.join(test[-1]["argv"][1:]) if test else ""
             continue
         m = scenario["Mutant"]
+        if command is None:
+            # No baseline (skipped): the test command of the first mutant tested.
+            test = [p for p in o["phase_results"] if p["phase"] == "Test"]
+            command = shlex.join(test[-1]["argv"][1:]) if test else None
         mutants.append({
             "name": m["name"],
             "file": m["file"],
@@ -454,7 +458,7 @@ def record_mutants(outcomes_path: Path, iterate: bool) -> dict:
         # made on another tree than the one recording it).
         "commit": os.environ.get("MUTANTS_COMMIT") or git("rev-parse", "--short", "HEAD")
         or "unknown",
-        "baseline": baseline,
+        "baseline": baseline or "skipped (the test command was run on the unmutated tree by make mutants)",
         "test_command": command if command is not None else previous.get("test_command"),
     }
     earlier = previous.get("mutants", [])
