@@ -37,6 +37,7 @@
     missing_docs
 )]
 
+use amc_rov_iv::physics::integrator::Method;
 use amc_rov_iv::physics::vehicle::{HeldInputs, StateVector, Vehicle, NU, POS, QUAT, THRUST};
 use amc_rov_iv::plant::Plant;
 use amc_rov_iv::variables::{Input, Output, OutputValues, Param, Parameters, RealVar};
@@ -560,4 +561,52 @@ fn energy_rate_equals_the_power_of_thrust_and_damping() {
     let r_b = Vector3::new(p.x_b, p.y_b, p.z_b);
     let potential = (buoyancy - weight) * s.z + (r_b * buoyancy - r_g * weight).dot(&k);
     assert_close("E", v.energy(&x), kinetic + potential, 1e-12);
+}
+
+#[test]
+fn the_plant_hands_out_the_vehicle_and_state_it_integrates() {
+    // In-process users (the benchmarks) take the vehicle, the parameters and
+    // the state from the plant and integrate them themselves: they must be
+    // the plant's own, so that one step by hand equals the plant's step bit
+    // for bit.
+    let p = general();
+    let mut plant = Plant::new();
+    assert!(
+        plant.vehicle().is_none(),
+        "no vehicle before initialization"
+    );
+    for param in Param::ALL {
+        plant.set(RealVar::Param(param), p.get(param)).unwrap();
+    }
+    plant.set(RealVar::Output(Output::psi), 0.7).unwrap();
+    plant.set(RealVar::Input(Input::u1), 9.0).unwrap();
+    plant.set(RealVar::Input(Input::u3), -4.0).unwrap();
+    plant.initialize(None).unwrap();
+    assert_eq!(plant.parameters(), &p);
+    let vehicle = plant.vehicle().expect("a vehicle once initialized").clone();
+    assert_eq!(vehicle.parameters(), &p);
+    let held = vehicle.hold_inputs([9.0, 0.0, -4.0], Vector3::zeros());
+    let mut x = *plant.state();
+    assert_eq!(x, plant_start_state(&vehicle, &held));
+    plant.step(0.0, 0.05).unwrap();
+    vehicle
+        .advance_with(&mut x, &held, 0.05, Method::Rk4 { h_max: p.h_max })
+        .unwrap();
+    assert_eq!(plant.state(), &x);
+    assert_ne!(
+        x,
+        plant_start_state(&vehicle, &held),
+        "the step moved the state"
+    );
+}
+
+/// The state a vehicle starts from with ψ = 0.7, the other start values at
+/// their defaults and the thrust of a thruster without lag settled to the
+/// held voltage.
+fn plant_start_state(vehicle: &Vehicle, held: &HeldInputs) -> StateVector {
+    let mut start = OutputValues::default();
+    start.psi = 0.7;
+    let mut x = vehicle.initial_state(&start);
+    vehicle.settle_unlagged_thrust(&mut x, held);
+    x
 }
