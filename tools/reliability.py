@@ -423,6 +423,39 @@ OUTCOME_NAMES = {
 }
 
 
+def position_free(name: str) -> str:
+    """A mutant's name without its line and column:
+    ``src/plant.rs: replace == with != in same_build_inputs``."""
+    return re.sub(r":\d+:\d+:", ":", name, count=1)
+
+
+def first_failing_tests(log: Path) -> str:
+    """The test target and tests that failed first on a caught mutant
+    (``cargo test`` stops at the first failing target), from its log."""
+    if not log.is_file():
+        return ""
+    target, failed = "", []
+    lines = log.read_text(errors="replace").splitlines()
+    for k, line in enumerate(lines):
+        m = re.match(r"\s+Running `?(\S+/deps/([A-Za-z0-9_]+)-[0-9a-f]+)`?$", line)
+        if m:
+            name = m.group(2)
+            target = (f"unit tests of {name}" if name in ("amc_rov_iv", "fmi_export")
+                      else f"{'fmi/' if name == 'panic_guard' else ''}tests/{name}.rs")
+        if line.strip() == "failures:":
+            names = []
+            for t in lines[k + 1:]:
+                if not t.startswith("    ") or not t.strip():
+                    break
+                names.append(t.strip())
+            if names:
+                failed = names
+                break
+    if not target:
+        return ""
+    return f"{target}: " + ", ".join(failed) if failed else target
+
+
 def record_mutants(outcomes_path: Path, iterate: bool) -> dict:
     """Condenses cargo-mutants' ``outcomes.json`` into the committed record.
     A run replaces the earlier outcomes of the files it mutated and keeps
@@ -443,12 +476,17 @@ def record_mutants(outcomes_path: Path, iterate: bool) -> dict:
             # No baseline (skipped): the test command of the first mutant tested.
             test = [p for p in o["phase_results"] if p["phase"] == "Test"]
             command = shlex.join(test[-1]["argv"][1:]) if test else None
-        mutants.append({
+        entry = {
             "name": m["name"],
             "file": m["file"],
             "outcome": OUTCOME_NAMES.get(o["summary"], o["summary"]),
             "run": data.get("start_time"),
-        })
+        }
+        if entry["outcome"] == "caught" and o.get("log_path"):
+            killed_by = first_failing_tests(outcomes_path.parent / o["log_path"])
+            if killed_by:
+                entry["killed_by"] = killed_by
+        mutants.append(entry)
     previous = json.loads(MUTANTS_RECORD.read_text()) if MUTANTS_RECORD.is_file() else {}
     record = {
         "cargo_mutants": data.get("cargo_mutants_version", "?"),
@@ -471,6 +509,30 @@ def record_mutants(outcomes_path: Path, iterate: bool) -> dict:
     for m in kept:
         m.setdefault("run", None)
     record["mutants"] = sorted(kept + mutants, key=lambda m: m["name"])
+    # Mutants that an earlier run let survive, matched by file and mutation
+    # without the line and column (edits move them), with what they are now.
+    formerly = {f["name"]: f for f in previous.get("formerly_missed", [])}
+    # Exact names first; the rest by position-free name (edits move lines).
+    missed_names = {m["name"] for m in earlier if m["outcome"] == "missed"}
+    exact = [m for m in mutants if m["name"] in missed_names]
+    missed_before = Counter(position_free(n) for n in missed_names
+                            if n not in {m["name"] for m in exact})
+    moved = []
+    for m in sorted(mutants, key=lambda m: m["name"]):
+        key = position_free(m["name"])
+        if m["name"] not in missed_names and missed_before[key] > 0:
+            missed_before[key] -= 1
+            moved.append(m)
+    for m in exact + moved:
+        if m["outcome"] != "missed":
+            formerly[m["name"]] = {"name": m["name"], "now": m["outcome"],
+                                   "killed_by": m.get("killed_by", ""), "run": m["run"]}
+    # Conservative: a mutation missed again now (at any line) is not claimed.
+    still_missed = {position_free(m["name"]) for m in record["mutants"]
+                    if m["outcome"] == "missed"}
+    record["formerly_missed"] = sorted(
+        (f for f in formerly.values() if position_free(f["name"]) not in still_missed),
+        key=lambda f: f["name"])
     c = Counter(m["outcome"] for m in record["mutants"])
     record["history"] = previous.get("history", []) + [{
         "start": record["start"],
@@ -573,6 +635,20 @@ def mutation_section() -> tuple[list[str], bool]:
         out.append("")
     else:
         out += ["No mutant survived.", ""]
+    formerly = rec.get("formerly_missed", [])
+    if formerly:
+        out += [f"Mutants that survived an earlier run and no longer do ({len(formerly)}; "
+                "matched by file and mutation, without the line, which edits move; named "
+                "here as in the run that killed them), with "
+                "the first test target that fails on each (`cargo test` stops at the first "
+                "failing target, in its order: unit tests, then tests/*.rs alphabetically):",
+                ""]
+        for f in formerly:
+            how = f["killed_by"] or "(no failing test named in the log)"
+            if f["now"] == "unviable":
+                how = "the code it mutated was removed or no longer compiles with the mutation"
+            out.append(f"- `{f['name']}` → {f['now']}: {how}")
+        out.append("")
     physics = [m for m in unexplained
                if m["file"].startswith("src/physics/") or m["file"] == "src/plant.rs"]
     return out, not physics
