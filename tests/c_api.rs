@@ -921,3 +921,60 @@ fn step_refusals_name_the_values_that_caused_them() {
         .assert_error(&["fmi2DoStep", "cannot meet its tolerance 1e-30"]);
     assert_eq!(strict.now(), 0.0);
 }
+
+/// An instance with `solver`, the setup tolerance `tolerance` and internal
+/// steps of up to 0.5 s (so that the adaptive solver's steps follow its
+/// tolerance, not h_max), initialized and stepped for 0.5 s under thrust.
+fn stepped_with(name: &str, solver: c_int, tolerance: Option<f64>) -> Fmu {
+    let fmu = Fmu::new(name);
+    assert_eq!(fmu.set_int(vr("solver"), solver), OK);
+    assert_eq!(fmu.set_named("h_max", 0.5), OK);
+    // SAFETY: `fmu.c` is a live instance.
+    let status = unsafe {
+        (api().setup_experiment)(
+            fmu.c,
+            c_int::from(tolerance.is_some()),
+            tolerance.unwrap_or(0.0),
+            0.0,
+            FALSE,
+            0.0,
+        )
+    };
+    assert_eq!(status, OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    assert_eq!(fmu.set(&vrs(&["u1", "u2", "u3"]), &[12.0, -6.0, 8.0]), OK);
+    assert_eq!(fmu.step(0.0, 0.5), OK);
+    fmu
+}
+
+#[test]
+fn a_state_restored_into_another_instance_brings_its_solver_and_tolerance() {
+    // The serialized state holds the integer parameters and the tolerance:
+    // restored into an instance set up otherwise, the next step must be the
+    // step the source instance makes, bit for bit, and not the one of the
+    // target's own solver. Two cases: another solver with the same
+    // tolerance, and the same (adaptive) solver with another tolerance.
+    let outputs = vrs(&[
+        "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+    ]);
+    for (source, target) in [((2, None), (1, None)), ((2, Some(1e-4)), (2, None))] {
+        let from = stepped_with("source", source.0, source.1);
+        let into = stepped_with("target", target.0, target.1);
+        let bytes = from.fingerprint().expect("serialized state");
+        let mut state = null_mut();
+        assert_eq!(into.deserialize(&bytes, &mut state), OK);
+        assert_eq!(into.set_state(state), OK);
+        assert_eq!(into.free_state(&mut state), OK);
+        assert_eq!(into.get_int(vr("solver")), (OK, source.0));
+        assert_eq!(from.step(0.5, 0.5), OK);
+        assert_eq!(into.step(0.5, 0.5), OK);
+        let (a, b) = (from.get_ok(&outputs), into.get_ok(&outputs));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&b), "source {source:?}, target {target:?}");
+        // The two solvers do differ on this step: the check can fail.
+        let own = stepped_with("own", target.0, target.1);
+        assert_eq!(own.step(0.5, 0.5), OK);
+        assert_ne!(bits(&own.get_ok(&outputs)), bits(&b), "target {target:?}");
+    }
+}
