@@ -8,7 +8,7 @@ use nalgebra::SVector;
 pub const MAX_SUBSTEPS: u64 = 1_000_000;
 
 /// Relative slack within which `Δt / h_max` counts as a whole number, so that
-/// e.g. `0.015 / 0.005 = 3.0000000000000004` gives 3 substeps, not 4.
+/// e.g. `0.035 / 0.005 = 7.000000000000001` gives 7 substeps, not 8.
 const WHOLE_RATIO_SLACK: f64 = 1e-9;
 
 /// Why a communication step cannot be split into substeps.
@@ -227,4 +227,57 @@ pub fn dopri5<const N: usize>(
         }
     }
     Err(AdaptiveError::TooMany)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn a_ratio_within_round_off_of_a_whole_number_is_that_number() {
+        // 0.035 / 0.005 is 7.000000000000001 in doubles: seven substeps.
+        assert!(0.035 / 0.005 > 7.0);
+        assert_eq!(substep_count(0.035, 0.005), Ok(7));
+        // Just inside and just outside the relative slack of 1e-9.
+        assert_eq!(substep_count(3.0 * (1.0 + 0.5e-9), 1.0), Ok(3));
+        assert_eq!(substep_count(3.0 * (1.0 + 2e-9), 1.0), Ok(4));
+        assert_eq!(substep_count(3.0 * (1.0 - 0.5e-9), 1.0), Ok(3));
+        assert_eq!(substep_count(3.0 * (1.0 - 2e-9), 1.0), Ok(3));
+        // Otherwise the ceiling; a step shorter than h_max is one substep.
+        assert_eq!(substep_count(0.016, 0.005), Ok(4));
+        assert_eq!(substep_count(0.001, 0.005), Ok(1));
+        assert_eq!(substep_count(1e-300, 0.005), Ok(1));
+    }
+
+    #[test]
+    fn the_substep_limit_is_inclusive() {
+        assert_eq!(substep_count(5000.0, 0.005), Ok(MAX_SUBSTEPS));
+        assert_eq!(
+            substep_count(5000.01, 0.005),
+            Err(SubstepError::TooMany {
+                needed: 1_000_002.0
+            })
+        );
+    }
+
+    #[test]
+    fn a_step_or_h_max_that_is_not_a_positive_finite_number_is_refused() {
+        for (dt, h_max) in [
+            (0.0, 0.005),
+            (-0.01, 0.005),
+            (f64::NAN, 0.005),
+            (f64::INFINITY, 0.005),
+            (0.01, 0.0),
+            (0.01, -0.005),
+            (0.01, f64::NAN),
+            (0.01, f64::INFINITY),
+        ] {
+            assert_eq!(
+                substep_count(dt, h_max),
+                Err(SubstepError::NotPositive),
+                "dt = {dt}, h_max = {h_max}"
+            );
+        }
+    }
 }
