@@ -978,3 +978,61 @@ fn a_state_restored_into_another_instance_brings_its_solver_and_tolerance() {
         assert_ne!(bits(&own.get_ok(&outputs)), bits(&b), "target {target:?}");
     }
 }
+
+/// `fmi2SetDebugLogging(on, categories)` with the given category names.
+fn set_debug_logging(fmu: &Fmu, on: bool, categories: &[&str]) -> c_int {
+    let names: Vec<std::ffi::CString> = categories
+        .iter()
+        .map(|c| std::ffi::CString::new(*c).unwrap())
+        .collect();
+    let pointers: Vec<*const c_char> = names.iter().map(|c| c.as_ptr()).collect();
+    // SAFETY: `pointers` holds `pointers.len()` NUL-terminated strings.
+    unsafe { (api().set_debug_logging)(fmu.c, c_int::from(on), pointers.len(), pointers.as_ptr()) }
+}
+
+#[test]
+fn each_log_category_switches_only_itself() {
+    // Only logCalls is a debug category (warnings and errors always go
+    // through): switching the status categories must leave it as it is.
+    let fmu = Fmu::with("categories", false);
+    fmu.initialize();
+    let calls = |fmu: &Fmu| {
+        fmu.importer
+            .entries()
+            .iter()
+            .filter(|e| e.category == "logCalls")
+            .count()
+    };
+    for others in [["logStatusWarning"], ["logStatusError"], ["logStatusFatal"]] {
+        assert_eq!(set_debug_logging(&fmu, true, &others), OK);
+        fmu.importer.clear();
+        assert_eq!(fmu.get(&[vr("x")]).0, OK);
+        assert_eq!(calls(&fmu), 0, "{others:?} switched logCalls on");
+    }
+    assert_eq!(set_debug_logging(&fmu, true, &["logCalls"]), OK);
+    fmu.importer.clear();
+    assert_eq!(fmu.get(&[vr("x")]).0, OK);
+    assert_eq!(calls(&fmu), 1, "{:#?}", fmu.importer.entries());
+    for others in [["logStatusWarning"], ["logStatusError"], ["logStatusFatal"]] {
+        assert_eq!(set_debug_logging(&fmu, false, &others), OK);
+        fmu.importer.clear();
+        assert_eq!(fmu.get(&[vr("x")]).0, OK);
+        assert_eq!(calls(&fmu), 1, "{others:?} switched logCalls off");
+    }
+}
+
+#[test]
+fn tunable_parameters_set_together_are_applied_all_or_none() {
+    // After initialization one fmi2SetReal of two tunable parameters, the
+    // second invalid: refused as a whole, the first keeps its old value;
+    // both valid: both applied.
+    let fmu = Fmu::new("atomic");
+    fmu.initialize();
+    let names = vrs(&["X_u", "h_max"]);
+    let before = fmu.get_ok(&names);
+    assert_eq!(fmu.set(&names, &[-11.0, -1.0]), ERROR);
+    fmu.importer.assert_error(&["fmi2SetReal", "h_max"]);
+    assert_eq!(fmu.get_ok(&names), before);
+    assert_eq!(fmu.set(&names, &[-11.0, 0.002]), OK);
+    assert_eq!(fmu.get_ok(&names), vec![-11.0, 0.002]);
+}

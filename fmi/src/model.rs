@@ -210,3 +210,89 @@ pub trait Model: Clone + Debug + Send + 'static {
         ))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A model that implements only what the trait requires, so that the
+    /// defaults below are what an FMU without states, events or
+    /// directional derivatives reports.
+    #[derive(Clone, Debug)]
+    struct Bare;
+
+    impl Model for Bare {
+        const MODEL_IDENTIFIER: &'static str = "bare";
+        const GUID: &'static str = "{bare}";
+        const STATE_MAGIC: [u8; 8] = *b"BARE0000";
+        const VARIABLES_SUMMARY: &'static str = "none";
+        type Snapshot = ();
+        fn new() -> Self {
+            Bare
+        }
+        fn variable(_: VarType, _: u32) -> Option<Variable> {
+            None
+        }
+        fn get_real(&self, _: u32) -> f64 {
+            0.0
+        }
+        fn set_real(&mut self, _: u32, _: f64) -> Result<Vec<String>, String> {
+            Ok(Vec::new())
+        }
+        fn get_integer(&self, _: u32) -> i32 {
+            0
+        }
+        fn set_integer(&mut self, _: u32, _: i32) {}
+        fn get_string(&self, _: u32) -> String {
+            String::new()
+        }
+        fn set_string(&mut self, _: u32, _: &str) {}
+        fn time(&self) -> f64 {
+            0.0
+        }
+        fn setup_experiment(&mut self, _: f64, _: Option<f64>) {}
+        fn initialize(&mut self, _: Option<&Path>) -> Result<Vec<String>, String> {
+            Ok(Vec::new())
+        }
+        fn step(&mut self, _: f64, _: f64) -> Result<(), StepFailure> {
+            Ok(())
+        }
+        fn snapshot(&self) {}
+        fn restore(&mut self, _: &(), _: bool) -> Result<(), String> {
+            Ok(())
+        }
+        fn encode(_: &(), _: &mut Vec<u8>) {}
+        fn decode(_: &[u8]) -> Result<(), String> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_model_without_events_reports_no_state_change_at_an_event() {
+        assert!(!Bare.update_discrete_states());
+    }
+
+    #[test]
+    fn a_model_without_directional_derivatives_refuses_them_naming_the_references() {
+        let mut bare = Bare;
+        assert!(!Bare::DIRECTIONAL_DERIVATIVES);
+        assert!(bare.linearize().is_err());
+        let why = bare.partial_derivative(7, 11).err().unwrap_or_default();
+        assert!(
+            why.contains("value reference 7") && why.contains("11"),
+            "{why}"
+        );
+    }
+
+    #[test]
+    fn type_names_are_those_of_the_model_description() {
+        assert_eq!(
+            [
+                VarType::Real.name(),
+                VarType::Integer.name(),
+                VarType::String.name()
+            ],
+            ["Real", "Integer", "String"]
+        );
+    }
+}
