@@ -77,5 +77,8 @@ mod tests {
         assert!(!overlap(p, 2, p.wrapping_add(2), 2));
         assert!(!overlap(p, 0, p, 2));
         assert!(!overlap(std::ptr::null(), 2, p, 2));
+        // An empty array shares nothing, even at an address inside the other.
+        assert!(!overlap(p.wrapping_add(1), 0, p, 4));
+        assert!(!overlap(p, 4, p.wrapping_add(1), 0));
     }
 }
