@@ -75,6 +75,9 @@ mod tests {
         let p = a.as_ptr();
         assert!(overlap(p, 2, p.wrapping_add(1), 2));
         assert!(!overlap(p, 2, p.wrapping_add(2), 2));
+        // Adjacent the other way round: b ends where a begins.
+        assert!(!overlap(p.wrapping_add(2), 2, p, 2));
+        assert!(overlap(p.wrapping_add(1), 2, p, 2));
         assert!(!overlap(p, 0, p, 2));
         assert!(!overlap(std::ptr::null(), 2, p, 2));
         // An empty array shares nothing, even at an address inside the other.
