@@ -131,18 +131,22 @@ mod tests {
     use crate::model::{StepFailure, VarType, Variable};
     use std::path::Path;
 
-    /// The smallest model: one value that a step doubles.
+    /// The smallest model: one value that a step doubles; `K` selects one
+    /// of two GUIDs (two builds of the model with the same state magic).
     #[derive(Clone, Debug, PartialEq)]
-    pub struct Doubler(pub f64);
+    pub struct DoublerOf<const K: u8>(pub f64);
 
-    impl Model for Doubler {
+    /// The doubler of the tests.
+    type Doubler = DoublerOf<0>;
+
+    impl<const K: u8> Model for DoublerOf<K> {
         const MODEL_IDENTIFIER: &'static str = "doubler";
-        const GUID: &'static str = "{doubler}";
+        const GUID: &'static str = if K == 0 { "{doubler}" } else { "{doubler-2}" };
         const STATE_MAGIC: [u8; 8] = *b"DOUBLER1";
         const VARIABLES_SUMMARY: &'static str = "its only variable is Real";
         type Snapshot = f64;
         fn new() -> Self {
-            Doubler(1.0)
+            DoublerOf(1.0)
         }
         fn variable(_: VarType, _: u32) -> Option<Variable> {
             None
@@ -225,5 +229,30 @@ mod tests {
         for n in 0..bytes.len() {
             assert!(deserialize::<Doubler, MachineState>(&bytes[..n]).is_err());
         }
+    }
+
+    #[test]
+    fn a_state_of_a_model_with_another_guid_is_refused() {
+        let bytes = to_bytes::<DoublerOf<1>, MachineState>(&sample());
+        let why = deserialize::<Doubler, MachineState>(&bytes).unwrap_err();
+        assert!(why.contains("another model (GUID differs)"), "{why}");
+        assert!(deserialize::<DoublerOf<1>, MachineState>(&bytes).is_ok());
+    }
+
+    #[test]
+    fn a_state_shorter_than_an_empty_envelope_is_refused_as_such() {
+        // Header and checksum without any model bytes: HEADER + 4 bytes.
+        let bytes = to_bytes::<Doubler, MachineState>(&sample());
+        for n in 0..HEADER + 4 {
+            let why = deserialize::<Doubler, MachineState>(&bytes[..n]).unwrap_err();
+            assert!(
+                why.contains(&format!("has {n} bytes, fewer than the {}", HEADER + 4)),
+                "{n} bytes: {why}"
+            );
+        }
+        // Exactly an empty envelope is long enough to be read: it is
+        // refused further on (here, the checksum of the truncated bytes).
+        let why = deserialize::<Doubler, MachineState>(&bytes[..HEADER + 4]).unwrap_err();
+        assert!(!why.contains("fewer than"), "{why}");
     }
 }
