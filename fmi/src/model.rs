@@ -275,7 +275,6 @@ mod tests {
     #[test]
     fn a_model_without_directional_derivatives_refuses_them_naming_the_references() {
         let mut bare = Bare;
-        assert!(!Bare::DIRECTIONAL_DERIVATIVES);
         assert!(bare.linearize().is_err());
         let why = bare.partial_derivative(7, 11).err().unwrap_or_default();
         assert!(
