@@ -1036,3 +1036,45 @@ fn tunable_parameters_set_together_are_applied_all_or_none() {
     assert_eq!(fmu.set(&names, &[-11.0, 0.002]), OK);
     assert_eq!(fmu.get_ok(&names), vec![-11.0, 0.002]);
 }
+
+#[test]
+fn status_queries_without_an_answer_are_discarded_with_a_reason() {
+    let fmu = Fmu::new("status");
+    fmu.initialize();
+    let mut real = f64::NAN;
+    // SAFETY: live instance, writable out-argument (kind 0 = fmi2DoStepStatus).
+    assert_eq!(
+        unsafe { (api().get_real_status)(fmu.c, 0, &mut real) },
+        DISCARD
+    );
+    let mut status: c_int = -1;
+    // SAFETY: live instance, writable out-argument.
+    assert_eq!(
+        unsafe { (api().get_status)(fmu.c, 0, &mut status) },
+        DISCARD
+    );
+    let entries = fmu.importer.entries();
+    for (function, reason) in [
+        ("fmi2GetRealStatus", "status kind 0 has no Real value"),
+        ("fmi2GetStatus", "steps are synchronous"),
+    ] {
+        assert!(
+            entries.iter().any(|e| e.status == DISCARD
+                && e.message.contains(function)
+                && e.message.contains(reason)),
+            "no Discard line from {function}: {entries:#?}"
+        );
+    }
+}
+
+#[test]
+fn setup_tolerances_that_are_not_positive_finite_numbers_are_refused() {
+    for tolerance in [0.0, -1e-6, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let fmu = Fmu::new("tolerance");
+        // SAFETY: `fmu.c` is a live instance.
+        let status = unsafe { (api().setup_experiment)(fmu.c, TRUE, tolerance, 0.0, FALSE, 0.0) };
+        assert_eq!(status, ERROR, "tolerance {tolerance}");
+        fmu.importer
+            .assert_error(&["fmi2SetupExperiment", "must be a positive finite number"]);
+    }
+}
