@@ -1078,3 +1078,50 @@ fn setup_tolerances_that_are_not_positive_finite_numbers_are_refused() {
             .assert_error(&["fmi2SetupExperiment", "must be a positive finite number"]);
     }
 }
+
+#[test]
+fn a_state_restored_into_another_instance_brings_every_parameter() {
+    // An instance whose every Real parameter differs from the defaults
+    // (non-zero ones scaled by 1.001, zero ones made 1e-4): its state,
+    // restored into a default instance, must step there exactly as in the
+    // source, so the target must take all of the source's parameters.
+    let parameters = names_where("parameter", None);
+    let source = Fmu::new("all_parameters");
+    for name in &parameters {
+        let v = start(name);
+        let changed = if v == 0.0 { 1e-4 } else { v * 1.001 };
+        assert_eq!(source.set_named(name, changed), OK, "{name} = {changed}");
+    }
+    assert_eq!(source.setup(0.0, None), OK);
+    assert_eq!(source.enter(), OK);
+    // A warning: the thruster directions are no longer unit vectors and are
+    // normalized.
+    assert_eq!(source.exit(), WARNING, "{:#?}", source.importer.entries());
+    assert!(
+        source
+            .importer
+            .with_status(WARNING, &["normalized"])
+            .is_some(),
+        "{:#?}",
+        source.importer.entries()
+    );
+    let target = Fmu::new("defaults");
+    target.initialize();
+    for fmu in [&source, &target] {
+        assert_eq!(fmu.set(&vrs(&["u1", "u2", "u3"]), &[12.0, -6.0, 8.0]), OK);
+        assert_eq!(fmu.step(0.0, 0.5), OK);
+    }
+    let bytes = source.fingerprint().expect("serialized state");
+    let mut state = null_mut();
+    assert_eq!(target.deserialize(&bytes, &mut state), OK);
+    assert_eq!(target.set_state(state), OK);
+    assert_eq!(target.free_state(&mut state), OK);
+    for name in &parameters {
+        assert_eq!(target.value(name), source.value(name), "{name}");
+    }
+    assert_eq!(source.step(0.5, 0.5), OK);
+    assert_eq!(target.step(0.5, 0.5), OK);
+    let outputs = vrs(&OUTPUTS);
+    let bits = |v: Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(source.get_ok(&outputs)), bits(target.get_ok(&outputs)));
+}
