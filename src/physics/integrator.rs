@@ -280,4 +280,33 @@ mod tests {
             );
         }
     }
+
+    /// Integrates N identical copies of ẋ = −x from 1 over 5 s with
+    /// Dormand–Prince at tolerance 1e-6; returns the accepted steps and the
+    /// first component at the end.
+    fn decay_copies<const N: usize>() -> (u32, f64) {
+        let accepted = std::cell::Cell::new(0);
+        let x = SVector::<f64, N>::repeat(1.0);
+        let y = dopri5(
+            |x| -x,
+            &x,
+            5.0,
+            5.0,
+            1e-6,
+            |_| accepted.set(accepted.get() + 1),
+        )
+        .unwrap();
+        (accepted.get(), y[0])
+    }
+
+    #[test]
+    fn the_error_norm_is_a_root_mean_square_over_the_components() {
+        // Sixteen identical components (the plant's state size) take the
+        // steps one component takes: the error control uses the RMS of the
+        // scaled component errors, not a sum that grows with the state size.
+        let (steps, end) = decay_copies::<1>();
+        assert_eq!(decay_copies::<16>(), (steps, end));
+        assert!(steps > 5, "{steps} accepted steps");
+        assert!((end - (-5.0f64).exp()).abs() < 1e-5, "x(5) = {end}");
+    }
 }
