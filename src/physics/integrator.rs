@@ -237,7 +237,7 @@ mod tests {
     #[test]
     fn a_ratio_within_round_off_of_a_whole_number_is_that_number() {
         // 0.035 / 0.005 is 7.000000000000001 in doubles: seven substeps.
-        assert!(0.035 / 0.005 > 7.0);
+        assert!(std::hint::black_box(0.035) / 0.005 > 7.0);
         assert_eq!(substep_count(0.035, 0.005), Ok(7));
         // Just inside and just outside the relative slack of 1e-9.
         assert_eq!(substep_count(3.0 * (1.0 + 0.5e-9), 1.0), Ok(3));
