@@ -1043,16 +1043,12 @@ fn status_queries_without_an_answer_are_discarded_with_a_reason() {
     fmu.initialize();
     let mut real = f64::NAN;
     // SAFETY: live instance, writable out-argument (kind 0 = fmi2DoStepStatus).
-    assert_eq!(
-        unsafe { (api().get_real_status)(fmu.c, 0, &mut real) },
-        DISCARD
-    );
+    let real_status = unsafe { (api().get_real_status)(fmu.c, 0, &mut real) };
+    assert_eq!(real_status, DISCARD);
     let mut status: c_int = -1;
     // SAFETY: live instance, writable out-argument.
-    assert_eq!(
-        unsafe { (api().get_status)(fmu.c, 0, &mut status) },
-        DISCARD
-    );
+    let step_status = unsafe { (api().get_status)(fmu.c, 0, &mut status) };
+    assert_eq!(step_status, DISCARD);
     let entries = fmu.importer.entries();
     for (function, reason) in [
         ("fmi2GetRealStatus", "status kind 0 has no Real value"),
