@@ -1121,3 +1121,20 @@ fn a_state_restored_into_another_instance_brings_every_parameter() {
     let bits = |v: Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(source.get_ok(&outputs)), bits(target.get_ok(&outputs)));
 }
+
+#[test]
+fn a_step_may_end_past_the_stop_time_by_the_round_off_slack_inclusive() {
+    // The slack on the stop time is a thousandth of the step (plus 64 ulps
+    // of the time, 0 at t = 0): a step of 1 s from 0 may end at
+    // stopTime + 0.001 exactly, and not beyond.
+    let stop = 1.0 - 1e-3;
+    assert_eq!(stop + 1e-3 * 1.0, 1.0, "the limit is exact in doubles");
+    let fmu = Fmu::new("stop_slack");
+    assert_eq!(fmu.setup(0.0, Some(stop)), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    // A refused step changes nothing, so the instance can go on.
+    assert_eq!(fmu.step(0.0, 1.0 + 1e-6), ERROR);
+    fmu.importer.assert_error(&["fmi2DoStep", "past stopTime"]);
+    assert_eq!(fmu.step(0.0, 1.0), OK);
+}

@@ -309,4 +309,65 @@ mod tests {
         assert!(steps > 5, "{steps} accepted steps");
         assert!((end - (-5.0f64).exp()).abs() < 1e-5, "x(5) = {end}");
     }
+
+    #[test]
+    fn an_interval_of_a_whole_number_of_steps_takes_that_many() {
+        // ẋ = 0 has no error, so every step is h_max: 1 s in steps of
+        // 0.1 s is ten steps, although nine steps of 0.1 sum to
+        // 0.8999999999999999 and ten to 0.9999999999999999 < 1 (the end
+        // is snapped within 1e-12 of the interval instead of taking an
+        // eleventh step of 1e-16 s).
+        let mut t = 0.0;
+        for _ in 0..10 {
+            t += std::hint::black_box(0.1);
+        }
+        assert!(t < 1.0);
+        let accepted = std::cell::Cell::new(0);
+        let x = SVector::<f64, 2>::new(1.0, -2.0);
+        let y = dopri5(
+            |_| SVector::zeros(),
+            &x,
+            1.0,
+            0.1,
+            1e-6,
+            |_| accepted.set(accepted.get() + 1),
+        )
+        .unwrap();
+        assert_eq!((accepted.get(), y), (10, x));
+    }
+
+    #[test]
+    fn rejected_steps_are_rare_on_a_smooth_problem() {
+        // ẋ = −x over 10 s at tolerance 1e-8: the step grows by
+        // 0.9·err^(−1/5) after each accepted step, so after the first step
+        // has been cut to size almost every attempt is accepted.
+        let (attempts, accepted) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
+        let x = SVector::<f64, 1>::new(1.0);
+        let f = |x: &SVector<f64, 1>| {
+            attempts.set(attempts.get() + 1);
+            -x
+        };
+        let y = dopri5(f, &x, 10.0, 0.5, 1e-8, |_| accepted.set(accepted.get() + 1)).unwrap();
+        // One evaluation to start, six per attempt, one after each accepted
+        // step but the last (first-same-as-last is not reused here).
+        let tried = (attempts.get() - 1 - (accepted.get() - 1)) / 6;
+        let rejected = tried - accepted.get();
+        // The global error stays below the sum of the per-step tolerances
+        // (49 steps of about 1e-8 each; measured 1.5e-9).
+        assert!((y[0] - (-10.0f64).exp()).abs() < 1e-7, "x(10) = {}", y[0]);
+        assert!(rejected <= 3, "{rejected} rejected of {tried} attempts");
+    }
+
+    #[test]
+    fn a_state_that_overflows_is_never_accepted() {
+        // ẋ = 1e300·x from 1e10 overflows in the first attempt. The error
+        // estimate scaled by |x| may then be 0 or NaN, but the step must be
+        // refused on the state itself and the integration end as NonFinite.
+        let x = SVector::<f64, 1>::new(1e10);
+        let result = dopri5(|x| x * 1e300, &x, 1.0, 1.0, 1e-6, |_| {});
+        assert!(
+            matches!(result, Err(AdaptiveError::NonFinite(_))),
+            "{result:?}"
+        );
+    }
 }
