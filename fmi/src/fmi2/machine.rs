@@ -330,3 +330,33 @@ impl crate::serialize::MachineCode for MachineState {
         MachineState::is_initialized(self)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn state_codes_round_trip_and_unknown_codes_are_refused() {
+        let all = [
+            MachineState::Instantiated,
+            MachineState::InitializationMode,
+            MachineState::StepComplete,
+            MachineState::StepFailed,
+            MachineState::StepCanceled,
+            MachineState::Terminated,
+            MachineState::Error,
+            MachineState::EventMode,
+            MachineState::ContinuousTimeMode,
+        ];
+        for state in all {
+            assert_eq!(MachineState::from_code(state.code()), Some(state));
+        }
+        let mut codes: Vec<u32> = all.iter().map(|s| s.code()).collect();
+        codes.sort_unstable();
+        codes.dedup();
+        assert_eq!(codes.len(), all.len(), "codes are distinct");
+        for unknown in [0, 10, u32::MAX] {
+            assert_eq!(MachineState::from_code(unknown), None);
+        }
+    }
+}
