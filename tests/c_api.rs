@@ -1138,3 +1138,83 @@ fn a_step_may_end_past_the_stop_time_by_the_round_off_slack_inclusive() {
     fmu.importer.assert_error(&["fmi2DoStep", "past stopTime"]);
     assert_eq!(fmu.step(0.0, 1.0), OK);
 }
+
+/// The instance brought into `state`: "Instantiated", "InitializationMode",
+/// "StepComplete", "Terminated" or "Error" (the last by a step whose state
+/// becomes non-finite).
+fn instance_in(state: &str) -> Fmu {
+    let fmu = Fmu::new(state);
+    if state == "Instantiated" {
+        return fmu;
+    }
+    assert_eq!(fmu.setup(0.0, None), OK);
+    assert_eq!(fmu.enter(), OK);
+    if state == "InitializationMode" {
+        return fmu;
+    }
+    assert_eq!(fmu.exit(), OK);
+    match state {
+        "StepComplete" => {}
+        "Terminated" => assert_eq!(fmu.terminate(), OK),
+        "Error" => {
+            // A huge surge damping makes the explicit substeps blow up.
+            assert_eq!(fmu.set_named("X_uu", -1e200), OK);
+            assert_eq!(fmu.set_named("u1", 12.0), OK);
+            assert_eq!(fmu.step(0.0, 1.0), ERROR);
+            fmu.importer.assert_error(&["fmi2DoStep", "non-finite"]);
+        }
+        other => panic!("no recipe for {other}"),
+    }
+    fmu
+}
+
+#[test]
+fn unsupported_functions_say_so_in_every_state_the_standard_allows_them_in() {
+    // The state table decides which refusal the importer sees: "not
+    // supported" where the standard allows the call, the state otherwise.
+    let vr0 = vr("u1");
+    let order: c_int = 1;
+    let mut value = 0.0;
+    let cases: [(&str, &[&str], &[&str]); 2] = [
+        (
+            "fmi2SetRealInputDerivatives",
+            &["Instantiated", "InitializationMode", "StepComplete"],
+            &["Terminated"],
+        ),
+        (
+            "fmi2GetRealOutputDerivatives",
+            &["StepComplete", "Terminated", "Error"],
+            &["Instantiated"],
+        ),
+    ];
+    for (function, allowed, refused) in cases {
+        for (state, expected) in allowed
+            .iter()
+            .map(|s| (s, "not supported"))
+            .chain(refused.iter().map(|s| (s, "state")))
+        {
+            let fmu = instance_in(state);
+            fmu.importer.clear();
+            // SAFETY: one value reference, order and value each.
+            let status = unsafe {
+                if function == "fmi2SetRealInputDerivatives" {
+                    (api().set_real_input_derivatives)(fmu.c, &vr0, 1, &order, &value)
+                } else {
+                    (api().get_real_output_derivatives)(fmu.c, &vr0, 1, &order, &mut value)
+                }
+            };
+            assert_eq!(status, ERROR, "{function} in {state}");
+            fmu.importer.assert_error(&[function, expected]);
+        }
+    }
+}
+
+#[test]
+fn status_queries_are_answered_after_termination() {
+    let fmu = instance_in("Terminated");
+    assert_eq!(fmu.now(), 0.0);
+    let mut status: c_int = -1;
+    // SAFETY: live instance, writable out-argument.
+    let answer = unsafe { (api().get_status)(fmu.c, 0, &mut status) };
+    assert_eq!(answer, DISCARD, "{:#?}", fmu.importer.entries());
+}
