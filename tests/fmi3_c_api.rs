@@ -1103,3 +1103,44 @@ fn instantiation_refusals_are_logged() {
     assert!(c.is_null());
     log.assert_error(&["fmi3InstantiateScheduledExecution"]);
 }
+
+#[test]
+fn tolerances_that_are_not_positive_finite_numbers_are_refused() {
+    for tolerance in [0.0, -1e-6, f64::NAN, f64::INFINITY] {
+        let fmu = cs();
+        // SAFETY: live instance.
+        let s = unsafe {
+            f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 1, tolerance, 0.0, 0, 0.0)
+        };
+        assert_eq!(s, ERROR, "tolerance {tolerance}");
+        fmu.log.assert_error(&[
+            "fmi3EnterInitializationMode",
+            "must be a positive finite number",
+        ]);
+    }
+    let fmu = cs();
+    // SAFETY: live instance.
+    let s = unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 1, 1e-6, 0.0, 0, 0.0) };
+    assert_eq!(s, OK);
+}
+
+#[test]
+fn debug_logging_reports_each_call() {
+    let fmu = cs();
+    fmu.init();
+    // SAFETY: live instance; no categories (NULL with 0 entries): all of them.
+    let s = unsafe {
+        f::<unsafe extern "C" fn(Instance, Bool, usize, *const *const c_char) -> c_int>(
+            "fmi3SetDebugLogging",
+        )(fmu.c, 1, 0, null())
+    };
+    assert_eq!(s, OK);
+    fmu.log.0.lock().unwrap().clear();
+    assert_eq!(fmu.get(&[vr("x")]).0, OK);
+    let log = fmu.log.0.lock().unwrap();
+    assert!(
+        log.iter()
+            .any(|(s, m)| *s == OK && m.starts_with("fmi3GetFloat64(")),
+        "{log:#?}"
+    );
+}

@@ -797,3 +797,23 @@ fn a_seed_and_result_sharing_memory_are_refused() {
         .error_with(&["dvKnown and dvUnknown overlap"])
         .is_some());
 }
+
+#[test]
+fn nominals_are_answered_from_instantiation_to_termination() {
+    // The standard allows fmi2GetNominalsOfContinuousStates in Instantiated,
+    // EventMode, ContinuousTimeMode, Terminated and Error; they are 1 for
+    // every state here.
+    let fmu = Fmu::model_exchange("nominals");
+    let check = |fmu: &Fmu, when: &str| {
+        let (status, nominals) = fmu.read_array(api().get_nominals_of_continuous_states, 16);
+        assert_eq!(status, OK, "{when}: {:#?}", fmu.importer.entries());
+        assert_eq!(nominals, vec![1.0; 16], "{when}");
+    };
+    check(&fmu, "Instantiated");
+    fmu.initialize();
+    check(&fmu, "EventMode");
+    fmu.to_continuous_time();
+    check(&fmu, "ContinuousTimeMode");
+    assert_eq!(fmu.terminate(), OK);
+    check(&fmu, "Terminated");
+}
