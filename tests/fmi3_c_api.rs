@@ -1144,3 +1144,30 @@ fn debug_logging_reports_each_call() {
         "{log:#?}"
     );
 }
+
+#[test]
+fn stop_times_before_the_start_or_not_finite_are_refused_and_enforced() {
+    for stop in [-1.0, f64::NAN, f64::INFINITY] {
+        let fmu = cs();
+        // SAFETY: live instance.
+        let s =
+            unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 0, 0.0, 0.0, 1, stop) };
+        assert_eq!(s, ERROR, "stopTime {stop}");
+        fmu.log
+            .assert_error(&["fmi3EnterInitializationMode", "stopTime"]);
+    }
+    // stopTime = startTime is allowed; a stop time is then enforced.
+    let fmu = cs();
+    // SAFETY: live instance.
+    let s = unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 0, 0.0, 2.0, 1, 2.0) };
+    assert_eq!(s, OK);
+    let bounded = cs();
+    // SAFETY: live instance.
+    let s =
+        unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(bounded.c, 0, 0.0, 0.0, 1, 0.05) };
+    assert_eq!(s, OK);
+    assert_eq!(bounded.call("fmi3ExitInitializationMode"), OK);
+    assert_eq!(bounded.step(0.0, 0.05).0, OK);
+    assert_eq!(bounded.step(0.05, 0.01).0, ERROR);
+    bounded.log.assert_error(&["fmi3DoStep", "stopTime"]);
+}
