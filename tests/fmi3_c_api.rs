@@ -1171,3 +1171,66 @@ fn stop_times_before_the_start_or_not_finite_are_refused_and_enforced() {
     assert_eq!(bounded.step(0.05, 0.01).0, ERROR);
     bounded.log.assert_error(&["fmi3DoStep", "stopTime"]);
 }
+
+#[test]
+fn do_step_checks_the_step_size_the_communication_point_and_the_stop_slack() {
+    let fmu = cs();
+    fmu.init();
+    for h in [0.0, -0.01, f64::NAN, f64::INFINITY] {
+        assert_eq!(fmu.step(0.0, h).0, ERROR, "step {h}");
+        fmu.log
+            .assert_error(&["fmi3DoStep", "communicationStepSize"]);
+    }
+    // The importer's time may differ from the FMU's by a thousandth of the
+    // step (plus 64 ulps of the time): adopted within, refused beyond.
+    assert_eq!(fmu.step(0.0, 0.01), (OK, 0.01));
+    assert_eq!(fmu.step(0.01 + 2e-5, 0.01).0, ERROR);
+    assert_eq!(fmu.step(0.01 - 2e-5, 0.01).0, ERROR);
+    fmu.log
+        .assert_error(&["fmi3DoStep", "currentCommunicationPoint"]);
+    let (s, last) = fmu.step(0.01 + 5e-6, 0.01);
+    assert_eq!(s, OK);
+    assert!(
+        (last - (0.02 + 5e-6)).abs() < 1e-15,
+        "lastSuccessfulTime {last}"
+    );
+    // A step may end past stopTime by that slack, inclusive: from 0 a step
+    // of 1 s ends at stopTime + 0.001 exactly.
+    let stop = 1.0 - 1e-3;
+    assert_eq!(stop + 1e-3 * 1.0, 1.0, "the limit is exact in doubles");
+    let bounded = cs();
+    // SAFETY: live instance.
+    let s =
+        unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(bounded.c, 0, 0.0, 0.0, 1, stop) };
+    assert_eq!(s, OK);
+    assert_eq!(bounded.call("fmi3ExitInitializationMode"), OK);
+    assert_eq!(bounded.step(0.0, 1.0 + 1e-6).0, ERROR);
+    bounded.log.assert_error(&["fmi3DoStep", "past stopTime"]);
+    assert_eq!(bounded.step(0.0, 1.0).0, OK);
+}
+
+#[test]
+fn the_parameter_file_string_reads_back_what_was_set() {
+    type SetStrFn =
+        unsafe extern "C" fn(Instance, *const Vr, usize, *const *const c_char, usize) -> c_int;
+    type GetStrFn =
+        unsafe extern "C" fn(Instance, *const Vr, usize, *mut *const c_char, usize) -> c_int;
+    let fmu = cs();
+    let file = vr("parameter_file");
+    let value = c"vehicle.toml".as_ptr();
+    // SAFETY: one value reference and one NUL-terminated string.
+    let s = unsafe { f::<SetStrFn>("fmi3SetString")(fmu.c, &file, 1, &value, 1) };
+    assert_eq!(s, OK);
+    // Read in Initialization Mode (the file is read only when it ends).
+    // SAFETY: live instance.
+    let s = unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 0, 0.0, 0.0, 0, 0.0) };
+    assert_eq!(s, OK);
+    let mut out: *const c_char = null();
+    // SAFETY: one value reference and one writable slot.
+    let s = unsafe { f::<GetStrFn>("fmi3GetString")(fmu.c, &file, 1, &mut out, 1) };
+    assert_eq!(s, OK);
+    assert!(!out.is_null());
+    // SAFETY: the FMU returns a NUL-terminated string valid until its next call.
+    let text = unsafe { CStr::from_ptr(out) };
+    assert_eq!(text.to_str().unwrap(), "vehicle.toml");
+}
