@@ -1234,3 +1234,21 @@ fn the_parameter_file_string_reads_back_what_was_set() {
     let text = unsafe { CStr::from_ptr(out) };
     assert_eq!(text.to_str().unwrap(), "vehicle.toml");
 }
+
+#[test]
+fn a_state_saved_before_initialization_restores_as_such() {
+    // Saved in Instantiated the state holds no integrated state yet; setting
+    // it back must not check a quaternion that does not exist, and the
+    // instance is then instantiated again (values can be set, not read).
+    let fmu = cs();
+    let saved = fmu.save();
+    fmu.init();
+    assert_eq!(fmu.step(0.0, 0.1).0, OK);
+    // SAFETY: a live instance and a state it made.
+    let s = unsafe { f::<SetStateFn>("fmi3SetFMUState")(fmu.c, saved) };
+    assert_eq!(s, OK, "{:#?}", fmu.log.0.lock().unwrap());
+    assert_eq!(fmu.get(&[vr("x")]).0, ERROR);
+    fmu.log.assert_error(&["fmi3GetFloat64", "Instantiated"]);
+    fmu.init();
+    assert_eq!(fmu.get(&[vr("x")]), (OK, vec![0.0]));
+}
