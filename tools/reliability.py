@@ -608,8 +608,10 @@ def mutation_section() -> tuple[list[str], bool]:
                            ROOT / "src" / "fmu.rs", *ROOT.glob("fmi/src/**/*.rs")]})
     not_run = [f for f in default_set if f not in files]
     if not_run:
-        out += ["**Not yet run** (in `make mutants`' default set, not in this record): "
-                + ", ".join(f"`{f}`" for f in not_run) + ".", ""]
+        out += ["Files of `make mutants`' set with no mutant recorded: "
+                + ", ".join(f"`{f}`" for f in not_run) + " (cargo-mutants makes no mutant "
+                "of C type definitions, the export macros and module declarations; "
+                "`cargo mutants --list --file F` shows it).", ""]
     if len(rec.get("history", [])) > 1:
         out += ["Runs recorded (an `--iterate` run re-tests only the mutants missed "
                 "before; the others keep their outcome):", "",
