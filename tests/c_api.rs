@@ -778,18 +778,7 @@ fn manoeuvre_outputs(tolerance: Option<f64>, solver: c_int, h_max: f64) -> Vec<f
     let fmu = Fmu::new("manoeuvre");
     assert_eq!(fmu.set_int(vr("solver"), solver), OK);
     assert_eq!(fmu.set_named("h_max", h_max), OK);
-    // SAFETY: `fmu.c` is a live instance.
-    let status = unsafe {
-        (api().setup_experiment)(
-            fmu.c,
-            c_int::from(tolerance.is_some()),
-            tolerance.unwrap_or(0.0),
-            0.0,
-            FALSE,
-            0.0,
-        )
-    };
-    assert_eq!(status, OK);
+    assert_eq!(setup_with_tolerance(&fmu, tolerance), OK);
     assert_eq!(fmu.enter(), OK);
     assert_eq!(fmu.exit(), OK);
     assert_eq!(fmu.set(&vrs(&["u1", "u2", "u3"]), &[12.0, -6.0, 8.0]), OK);
@@ -906,9 +895,7 @@ fn step_refusals_name_the_values_that_caused_them() {
     // A tolerance far below round-off cannot be met by the adaptive solver.
     let strict = Fmu::new("tolerance_not_met");
     assert_eq!(strict.set_int(vr("solver"), 2), OK);
-    // SAFETY: `strict.c` is a live instance.
-    let status = unsafe { (api().setup_experiment)(strict.c, TRUE, 1e-30, 0.0, FALSE, 0.0) };
-    assert_eq!(status, OK);
+    assert_eq!(setup_with_tolerance(&strict, Some(1e-30)), OK);
     assert_eq!(strict.enter(), OK);
     assert_eq!(strict.exit(), OK);
     assert_eq!(
@@ -929,18 +916,7 @@ fn stepped_with(name: &str, solver: c_int, tolerance: Option<f64>) -> Fmu {
     let fmu = Fmu::new(name);
     assert_eq!(fmu.set_int(vr("solver"), solver), OK);
     assert_eq!(fmu.set_named("h_max", 0.5), OK);
-    // SAFETY: `fmu.c` is a live instance.
-    let status = unsafe {
-        (api().setup_experiment)(
-            fmu.c,
-            c_int::from(tolerance.is_some()),
-            tolerance.unwrap_or(0.0),
-            0.0,
-            FALSE,
-            0.0,
-        )
-    };
-    assert_eq!(status, OK);
+    assert_eq!(setup_with_tolerance(&fmu, tolerance), OK);
     assert_eq!(fmu.enter(), OK);
     assert_eq!(fmu.exit(), OK);
     assert_eq!(fmu.set(&vrs(&["u1", "u2", "u3"]), &[12.0, -6.0, 8.0]), OK);
@@ -1067,9 +1043,11 @@ fn status_queries_without_an_answer_are_discarded_with_a_reason() {
 fn setup_tolerances_that_are_not_positive_finite_numbers_are_refused() {
     for tolerance in [0.0, -1e-6, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let fmu = Fmu::new("tolerance");
-        // SAFETY: `fmu.c` is a live instance.
-        let status = unsafe { (api().setup_experiment)(fmu.c, TRUE, tolerance, 0.0, FALSE, 0.0) };
-        assert_eq!(status, ERROR, "tolerance {tolerance}");
+        assert_eq!(
+            setup_with_tolerance(&fmu, Some(tolerance)),
+            ERROR,
+            "tolerance {tolerance}"
+        );
         fmu.importer
             .assert_error(&["fmi2SetupExperiment", "must be a positive finite number"]);
     }
@@ -1217,4 +1195,20 @@ fn status_queries_are_answered_after_termination() {
     // SAFETY: live instance, writable out-argument.
     let answer = unsafe { (api().get_status)(fmu.c, 0, &mut status) };
     assert_eq!(answer, DISCARD, "{:#?}", fmu.importer.entries());
+}
+
+/// `fmi2SetupExperiment` from t = 0 without a stop time, with `tolerance`
+/// defined if it is `Some`.
+fn setup_with_tolerance(fmu: &Fmu, tolerance: Option<f64>) -> c_int {
+    // SAFETY: `fmu.c` is a live instance.
+    unsafe {
+        (api().setup_experiment)(
+            fmu.c,
+            c_int::from(tolerance.is_some()),
+            tolerance.unwrap_or(0.0),
+            0.0,
+            FALSE,
+            0.0,
+        )
+    }
 }

@@ -214,69 +214,21 @@ pub trait Model: Clone + Debug + Send + 'static {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A model that implements only what the trait requires, so that the
-    /// defaults below are what an FMU without states, events or
-    /// directional derivatives reports.
-    #[derive(Clone, Debug)]
-    struct Bare;
-
-    impl Model for Bare {
-        const MODEL_IDENTIFIER: &'static str = "bare";
-        const GUID: &'static str = "{bare}";
-        const STATE_MAGIC: [u8; 8] = *b"BARE0000";
-        const VARIABLES_SUMMARY: &'static str = "none";
-        type Snapshot = ();
-        fn new() -> Self {
-            Bare
-        }
-        fn variable(_: VarType, _: u32) -> Option<Variable> {
-            None
-        }
-        fn get_real(&self, _: u32) -> f64 {
-            0.0
-        }
-        fn set_real(&mut self, _: u32, _: f64) -> Result<Vec<String>, String> {
-            Ok(Vec::new())
-        }
-        fn get_integer(&self, _: u32) -> i32 {
-            0
-        }
-        fn set_integer(&mut self, _: u32, _: i32) {}
-        fn get_string(&self, _: u32) -> String {
-            String::new()
-        }
-        fn set_string(&mut self, _: u32, _: &str) {}
-        fn time(&self) -> f64 {
-            0.0
-        }
-        fn setup_experiment(&mut self, _: f64, _: Option<f64>) {}
-        fn initialize(&mut self, _: Option<&Path>) -> Result<Vec<String>, String> {
-            Ok(Vec::new())
-        }
-        fn step(&mut self, _: f64, _: f64) -> Result<(), StepFailure> {
-            Ok(())
-        }
-        fn snapshot(&self) {}
-        fn restore(&mut self, _: &(), _: bool) -> Result<(), String> {
-            Ok(())
-        }
-        fn encode(_: &(), _: &mut Vec<u8>) {}
-        fn decode(_: &[u8]) -> Result<(), String> {
-            Ok(())
-        }
-    }
+    // The serialization tests' doubler implements only what the trait
+    // requires, so the defaults below are what an FMU without states,
+    // events or directional derivatives reports.
+    use crate::serialize::tests::Doubler;
 
     #[test]
     fn a_model_without_events_reports_no_state_change_at_an_event() {
-        assert!(!Bare.update_discrete_states());
+        assert!(!Doubler::new().update_discrete_states());
     }
 
     #[test]
     fn a_model_without_directional_derivatives_refuses_them_naming_the_references() {
-        let mut bare = Bare;
-        assert!(bare.linearize().is_err());
-        let why = bare.partial_derivative(7, 11).err().unwrap_or_default();
+        let mut doubler = Doubler::new();
+        assert!(doubler.linearize().is_err());
+        let why = doubler.partial_derivative(7, 11).err().unwrap_or_default();
         assert!(
             why.contains("value reference 7") && why.contains("11"),
             "{why}"

@@ -124,7 +124,7 @@ pub fn deserialize<M: Model, T: MachineCode>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
     use crate::fmi2::machine::MachineState;
@@ -137,7 +137,7 @@ mod tests {
     pub struct DoublerOf<const K: u8>(pub f64);
 
     /// The doubler of the tests.
-    type Doubler = DoublerOf<0>;
+    pub(crate) type Doubler = DoublerOf<0>;
 
     impl<const K: u8> Model for DoublerOf<K> {
         const MODEL_IDENTIFIER: &'static str = "doubler";
