@@ -369,5 +369,14 @@ mod tests {
             matches!(result, Err(AdaptiveError::NonFinite(_))),
             "{result:?}"
         );
+        // A constant rate of 1e308 from 1e308: every stage is finite and the
+        // error estimate is 0 (the weights of a constant rate cancel), yet
+        // the state overflows. An error within tolerance must not accept it.
+        let x = SVector::<f64, 1>::new(1e308);
+        let result = dopri5(|_| SVector::<f64, 1>::new(1e308), &x, 10.0, 10.0, 1e-6, |_| {});
+        assert!(
+            matches!(result, Err(AdaptiveError::NonFinite(_))),
+            "{result:?}"
+        );
     }
 }
