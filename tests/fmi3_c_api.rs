@@ -1194,6 +1194,15 @@ fn do_step_checks_the_step_size_the_communication_point_and_the_stop_slack() {
         (last - (0.02 + 5e-6)).abs() < 1e-15,
         "lastSuccessfulTime {last}"
     );
+    // Far from t = 0 the ulps of the time dominate: at t = 1e6 s, 64 ulps
+    // are 1.5e-8 s, far more than a thousandth of a 1 µs step.
+    let late = cs();
+    // SAFETY: live instance.
+    let s = unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(late.c, 0, 0.0, 1e6, 0, 0.0) };
+    assert_eq!(s, OK);
+    assert_eq!(late.call("fmi3ExitInitializationMode"), OK);
+    assert_eq!(late.step(1e6 + 3e-8, 1e-6).0, ERROR);
+    assert_eq!(late.step(1e6 + 5e-9, 1e-6).0, OK);
     // A step may end past stopTime by that slack, inclusive: from 0 a step
     // of 1 s ends at stopTime + 0.001 exactly.
     let stop = 1.0 - 1e-3;

@@ -373,7 +373,14 @@ mod tests {
         // error estimate is 0 (the weights of a constant rate cancel), yet
         // the state overflows. An error within tolerance must not accept it.
         let x = SVector::<f64, 1>::new(1e308);
-        let result = dopri5(|_| SVector::<f64, 1>::new(1e308), &x, 10.0, 10.0, 1e-6, |_| {});
+        let result = dopri5(
+            |_| SVector::<f64, 1>::new(1e308),
+            &x,
+            10.0,
+            10.0,
+            1e-6,
+            |_| {},
+        );
         assert!(
             matches!(result, Err(AdaptiveError::NonFinite(_))),
             "{result:?}"
