@@ -1261,3 +1261,154 @@ fn a_state_saved_before_initialization_restores_as_such() {
     fmu.init();
     assert_eq!(fmu.get(&[vr("x")]), (OK, vec![0.0]));
 }
+
+/// A fresh instance brought into `mode`: Co-Simulation for "Instantiated",
+/// "InitializationMode", "StepMode" and "Terminated"; Model Exchange for
+/// "EventMode", "ContinuousTimeMode" and "Terminated (ME)".
+fn instance_in(mode: &str) -> Fmu {
+    let fmu = if matches!(mode, "EventMode" | "ContinuousTimeMode" | "Terminated (ME)") {
+        me()
+    } else {
+        cs()
+    };
+    match mode {
+        "Instantiated" => {}
+        "InitializationMode" => {
+            // SAFETY: live instance.
+            let s = unsafe {
+                f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 0, 0.0, 0.0, 0, 0.0)
+            };
+            assert_eq!(s, OK);
+        }
+        "StepMode" | "EventMode" => fmu.init(),
+        "ContinuousTimeMode" => {
+            fmu.init();
+            assert_eq!(fmu.call("fmi3EnterContinuousTimeMode"), OK);
+        }
+        "Terminated" | "Terminated (ME)" => {
+            fmu.init();
+            assert_eq!(fmu.call("fmi3Terminate"), OK);
+        }
+        other => panic!("no recipe for {other}"),
+    }
+    fmu.log.0.lock().unwrap().clear();
+    fmu
+}
+
+#[test]
+fn calls_without_variables_are_allowed_in_the_modes_of_the_standards_state_table() {
+    // Each call is made with no variables (or none to report), so that only
+    // the mode decides. Expected, from the FMI 3.0 state table: "ok" where
+    // the standard allows the call; "refused" (an error naming the mode)
+    // where it does not; or the call's own refusal where it is allowed but
+    // this FMU does not provide it.
+    type SetAnyFn = unsafe extern "C" fn(Instance, *const Vr, usize, *const c_void, usize) -> c_int;
+    type DirFn = unsafe extern "C" fn(
+        Instance,
+        *const Vr,
+        usize,
+        *const Vr,
+        usize,
+        *const f64,
+        usize,
+        *mut f64,
+        usize,
+    ) -> c_int;
+    let call = |fmu: &Fmu, function: &str| -> c_int {
+        let mut x = [0.0; 16];
+        // SAFETY: live instance; every array is empty (count 0) or holds
+        // the 16 continuous states.
+        unsafe {
+            match function {
+                "fmi3SetInt32" => f::<SetAnyFn>(function)(fmu.c, null(), 0, null(), 0),
+                "fmi3GetContinuousStates" => f::<ArrayFn>(function)(fmu.c, x.as_mut_ptr(), 16),
+                "fmi3GetDirectionalDerivative" => {
+                    f::<DirFn>(function)(fmu.c, null(), 0, null(), 0, null(), 0, null_mut(), 0)
+                }
+                _ => fmu.call(function),
+            }
+        }
+    };
+    let table: [(&str, &[(&str, &str)]); 6] = [
+        (
+            "fmi3Terminate",
+            &[
+                ("Instantiated", "refused"),
+                ("InitializationMode", "refused"),
+                ("StepMode", "ok"),
+                ("EventMode", "ok"),
+                ("ContinuousTimeMode", "ok"),
+            ],
+        ),
+        (
+            "fmi3SetInt32",
+            &[
+                ("Instantiated", "ok"),
+                ("InitializationMode", "ok"),
+                ("StepMode", "ok"),
+                ("EventMode", "ok"),
+                ("ContinuousTimeMode", "refused"),
+                ("Terminated", "refused"),
+            ],
+        ),
+        (
+            "fmi3EvaluateDiscreteStates",
+            &[
+                ("Instantiated", "refused"),
+                ("StepMode", "not provided"),
+                ("EventMode", "not provided"),
+                ("ContinuousTimeMode", "refused"),
+                ("Terminated", "refused"),
+            ],
+        ),
+        (
+            "fmi3EnterConfigurationMode",
+            &[
+                ("Instantiated", "no structural parameters"),
+                ("InitializationMode", "refused"),
+                ("StepMode", "no structural parameters"),
+                ("EventMode", "no structural parameters"),
+                ("ContinuousTimeMode", "refused"),
+                ("Terminated", "refused"),
+            ],
+        ),
+        (
+            "fmi3GetContinuousStates",
+            &[
+                ("EventMode", "ok"),
+                ("ContinuousTimeMode", "ok"),
+                ("Terminated (ME)", "ok"),
+            ],
+        ),
+        (
+            "fmi3GetDirectionalDerivative",
+            &[
+                ("Instantiated", "refused"),
+                ("InitializationMode", "ok"),
+                ("StepMode", "ok"),
+                ("EventMode", "ok"),
+                ("ContinuousTimeMode", "ok"),
+                ("Terminated", "ok"),
+            ],
+        ),
+    ];
+    for (function, modes) in table {
+        for &(mode, expected) in modes {
+            let fmu = instance_in(mode);
+            let status = call(&fmu, function);
+            let log = format!("{:#?}", fmu.log.0.lock().unwrap());
+            match expected {
+                "ok" => assert_eq!(status, OK, "{function} in {mode}: {log}"),
+                "refused" => {
+                    assert_eq!(status, ERROR, "{function} in {mode}");
+                    let state = mode.trim_end_matches(" (ME)");
+                    fmu.log.assert_error(&[function, state]);
+                }
+                reason => {
+                    assert_eq!(status, ERROR, "{function} in {mode}");
+                    fmu.log.assert_error(&[function, reason]);
+                }
+            }
+        }
+    }
+}
