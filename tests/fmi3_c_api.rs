@@ -1303,6 +1303,8 @@ fn calls_without_variables_are_allowed_in_the_modes_of_the_standards_state_table
     // where it does not; or the call's own refusal where it is allowed but
     // this FMU does not provide it.
     type SetAnyFn = unsafe extern "C" fn(Instance, *const Vr, usize, *const c_void, usize) -> c_int;
+    type OutDerFn =
+        unsafe extern "C" fn(Instance, *const Vr, usize, *const i32, *mut f64, usize) -> c_int;
     type DirFn = unsafe extern "C" fn(
         Instance,
         *const Vr,
@@ -1321,6 +1323,9 @@ fn calls_without_variables_are_allowed_in_the_modes_of_the_standards_state_table
         unsafe {
             match function {
                 "fmi3SetInt32" => f::<SetAnyFn>(function)(fmu.c, null(), 0, null(), 0),
+                "fmi3GetOutputDerivatives" => {
+                    f::<OutDerFn>(function)(fmu.c, null(), 0, null(), null_mut(), 0)
+                }
                 "fmi3GetContinuousStates" => f::<ArrayFn>(function)(fmu.c, x.as_mut_ptr(), 16),
                 "fmi3GetDirectionalDerivative" => {
                     f::<DirFn>(function)(fmu.c, null(), 0, null(), 0, null(), 0, null_mut(), 0)
@@ -1329,7 +1334,7 @@ fn calls_without_variables_are_allowed_in_the_modes_of_the_standards_state_table
             }
         }
     };
-    let table: [(&str, &[(&str, &str)]); 6] = [
+    let table: [(&str, &[(&str, &str)]); 7] = [
         (
             "fmi3Terminate",
             &[
@@ -1378,6 +1383,14 @@ fn calls_without_variables_are_allowed_in_the_modes_of_the_standards_state_table
                 ("EventMode", "ok"),
                 ("ContinuousTimeMode", "ok"),
                 ("Terminated (ME)", "ok"),
+            ],
+        ),
+        (
+            "fmi3GetOutputDerivatives",
+            &[
+                ("Instantiated", "refused"),
+                ("StepMode", "not supported"),
+                ("Terminated", "not supported"),
             ],
         ),
         (
