@@ -316,8 +316,9 @@ missions-tether: fmu $(VENV)/.installed
 # so each mutant is tested through its own .so. The `mutants` profile is dev
 # with opt-level 1: a mutant rebuilds in about 3 s and the set runs in about
 # 3 s. Excluded (-E): the Jacobian/gradient/linearization functions of Model
-# Exchange (about 380 more mutants; tests/model_exchange.rs checks them
-# against central differences). A full run takes one to two hours here, so
+# Exchange (about 490 more mutants, `make mutants-jacobians`;
+# tests/model_exchange.rs checks them against central differences). A full
+# run takes one to two hours here, so
 # it is not in CI (CI replays the tests that kill the mutants). Narrow a run
 # with, e.g.,
 #   make mutants MUTANTS_PLANT_FILES="--file src/physics/rigid_body.rs" MUTANTS_FMI_FILES=
@@ -330,10 +331,16 @@ MUTANTS_FMI_FILES ?= --file 'fmi/src/**/*.rs'
 MUTANTS_SUITES := physics physics_general_vehicle ports c_api model_exchange fmi3_c_api hardening state_machine abuse
 MUTANTS_PLANT_TESTS := --test-package amc_rov_iv --cargo-arg=--lib $(foreach t,$(MUTANTS_SUITES),--cargo-arg=--test=$(t))
 MUTANTS_FMI_TESTS := --test-package amc_rov_iv,fmi_export --cargo-arg=--lib $(foreach t,$(MUTANTS_SUITES) panic_guard,--cargo-arg=--test=$(t))
-MUTANTS_OPTIONS := --profile mutants -j 1 --timeout 120 --build-timeout 900 -E 'jacobian|gradient|linearize'
+MUTANTS_SELECT ?= -E 'jacobian|gradient|linearize'
+MUTANTS_OPTIONS = --profile mutants -j 1 --timeout 120 --build-timeout 900 $(MUTANTS_SELECT)
 MUTANTS_ARGS ?=
-MUTANTS_RECORD = python3 tools/reliability.py --mutants $(1)/mutants.out/outcomes.json $(if $(findstring --iterate,$(MUTANTS_ARGS)),--iterate)
-.PHONY: mutants
+# A run of a selection (--iterate, -F) replaces only the outcomes of the mutants it tested.
+MUTANTS_RECORD = python3 tools/reliability.py --mutants $(1)/mutants.out/outcomes.json $(if $(or $(findstring --iterate,$(MUTANTS_ARGS)),$(findstring -F,$(MUTANTS_SELECT) $(MUTANTS_ARGS))),--iterate)
+.PHONY: mutants mutants-jacobians
+# The Jacobian, gradient and linearization functions of the plant's files
+# only (about 490 mutants, half an hour), left out of `make mutants`.
+mutants-jacobians:
+	$(MAKE) mutants MUTANTS_SELECT="-F 'jacobian|gradient|linearize'" MUTANTS_FMI_FILES=
 mutants:
 	cargo mutants --version 2>/dev/null | grep -q '$(CARGO_MUTANTS_VERSION)' || cargo install --locked cargo-mutants --version $(CARGO_MUTANTS_VERSION)
 	$(if $(strip $(MUTANTS_PLANT_FILES)),-nice cargo mutants $(MUTANTS_OPTIONS) -p amc_rov_iv $(MUTANTS_PLANT_TESTS) $(MUTANTS_PLANT_FILES) -o target/mutants-run $(MUTANTS_ARGS))

@@ -459,8 +459,9 @@ def first_failing_tests(log: Path) -> str:
 def record_mutants(outcomes_path: Path, iterate: bool) -> dict:
     """Condenses cargo-mutants' ``outcomes.json`` into the committed record.
     A run replaces the earlier outcomes of the files it mutated and keeps
-    those of the other files; an ``--iterate`` run (which re-tests only the
-    mutants not caught before) replaces just the mutants it tested. Each
+    those of the other files; a run of a selection (``--iterate``, which
+    re-tests only the mutants not caught before, or ``-F``) replaces just
+    the mutants it tested. Each
     mutant keeps the start time of the run that tested it."""
     data = json.loads(outcomes_path.read_text())
     mutants, baseline, command = [], None, None
@@ -598,9 +599,15 @@ def mutation_section() -> tuple[list[str], bool]:
         "library as an importer does (c_api, model_exchange, fmi3_c_api, hardening, "
         "state_machine, abuse): `cargo test` compiles the mutant's cdylib into "
         "`target/<profile>/deps` and `tests/loader` loads that one. Runs before it "
-        "used the in-process suites only. Not mutated (`-E`): the Jacobian, gradient "
-        "and linearization functions of Model Exchange (about 380 mutants more; "
-        "tests/model_exchange.rs checks them against central differences).",
+        "used the in-process suites only. " + (
+            "The Jacobian, gradient and linearization functions of Model Exchange, "
+            "which `make mutants` leaves out (`-E`), are mutated by their own run "
+            "(`make mutants-jacobians`, `-F`); tests/model_exchange.rs checks them "
+            "against central differences."
+            if any(re.search(r" in \S*(jacobian|gradient|linearize)", m["name"]) for m in mutants)
+            else "Not mutated (`-E`): the Jacobian, gradient and linearization functions "
+            "of Model Exchange (about 490 mutants more, `make mutants-jacobians`; "
+            "tests/model_exchange.rs checks them against central differences)."),
         "",
     ]
     default_set = sorted({str(p.relative_to(ROOT)) for p in
@@ -614,7 +621,7 @@ def mutation_section() -> tuple[list[str], bool]:
                 "`cargo mutants --list --file F` shows it).", ""]
     if len(rec.get("history", [])) > 1:
         out += ["Runs recorded (an `--iterate` run re-tests only the mutants missed "
-                "before; the others keep their outcome):", "",
+                "before, a `-F` run only a selection; the others keep their outcome):", "",
                 "| started | commit | tests | mutants tested in the run | then, over all "
                 "mutants recorded: caught | missed | timeout | unviable | score |", "|---|---|---|---:|---:|---:|---:|---:|---:|"]
         for h in rec["history"]:
