@@ -56,6 +56,8 @@ type GetF64Fn = unsafe extern "C" fn(Instance, *const Vr, usize, *mut f64, usize
 type SetF64Fn = unsafe extern "C" fn(Instance, *const Vr, usize, *const f64, usize) -> c_int;
 /// Any typed getter, with its value array as bytes (never touched on refusal).
 type GetAnyFn = unsafe extern "C" fn(Instance, *const Vr, usize, *mut c_void, usize) -> c_int;
+/// Any typed setter, with its value array as bytes.
+type SetAnyFn = unsafe extern "C" fn(Instance, *const Vr, usize, *const c_void, usize) -> c_int;
 type DoStepFn = unsafe extern "C" fn(
     Instance,
     f64,
@@ -385,11 +387,24 @@ impl Fmu {
         unsafe { f::<InstanceFn>(name)(self.c) }
     }
 
-    fn init(&self) {
+    /// `fmi3EnterInitializationMode` with the tolerance and stop time
+    /// defined where they are `Some`.
+    fn enter_init(&self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> c_int {
         // SAFETY: live instance.
-        let s =
-            unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(self.c, 0, 0.0, 0.0, 0, 0.0) };
-        assert_eq!(s, OK);
+        unsafe {
+            f::<EnterInitFn>("fmi3EnterInitializationMode")(
+                self.c,
+                Bool::from(tolerance.is_some()),
+                tolerance.unwrap_or(0.0),
+                start,
+                Bool::from(stop.is_some()),
+                stop.unwrap_or(0.0),
+            )
+        }
+    }
+
+    fn init(&self) {
+        assert_eq!(self.enter_init(None, 0.0, None), OK);
         assert_eq!(self.call("fmi3ExitInitializationMode"), OK);
     }
 
@@ -1108,10 +1123,7 @@ fn instantiation_refusals_are_logged() {
 fn tolerances_that_are_not_positive_finite_numbers_are_refused() {
     for tolerance in [0.0, -1e-6, f64::NAN, f64::INFINITY] {
         let fmu = cs();
-        // SAFETY: live instance.
-        let s = unsafe {
-            f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 1, tolerance, 0.0, 0, 0.0)
-        };
+        let s = fmu.enter_init(Some(tolerance), 0.0, None);
         assert_eq!(s, ERROR, "tolerance {tolerance}");
         fmu.log.assert_error(&[
             "fmi3EnterInitializationMode",
@@ -1119,9 +1131,7 @@ fn tolerances_that_are_not_positive_finite_numbers_are_refused() {
         ]);
     }
     let fmu = cs();
-    // SAFETY: live instance.
-    let s = unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 1, 1e-6, 0.0, 0, 0.0) };
-    assert_eq!(s, OK);
+    assert_eq!(fmu.enter_init(Some(1e-6), 0.0, None), OK);
 }
 
 #[test]
@@ -1149,23 +1159,19 @@ fn debug_logging_reports_each_call() {
 fn stop_times_before_the_start_or_not_finite_are_refused_and_enforced() {
     for stop in [-1.0, f64::NAN, f64::INFINITY] {
         let fmu = cs();
-        // SAFETY: live instance.
-        let s =
-            unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 0, 0.0, 0.0, 1, stop) };
-        assert_eq!(s, ERROR, "stopTime {stop}");
+        assert_eq!(
+            fmu.enter_init(None, 0.0, Some(stop)),
+            ERROR,
+            "stopTime {stop}"
+        );
         fmu.log
             .assert_error(&["fmi3EnterInitializationMode", "stopTime"]);
     }
     // stopTime = startTime is allowed; a stop time is then enforced.
     let fmu = cs();
-    // SAFETY: live instance.
-    let s = unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 0, 0.0, 2.0, 1, 2.0) };
-    assert_eq!(s, OK);
+    assert_eq!(fmu.enter_init(None, 2.0, Some(2.0)), OK);
     let bounded = cs();
-    // SAFETY: live instance.
-    let s =
-        unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(bounded.c, 0, 0.0, 0.0, 1, 0.05) };
-    assert_eq!(s, OK);
+    assert_eq!(bounded.enter_init(None, 0.0, Some(0.05)), OK);
     assert_eq!(bounded.call("fmi3ExitInitializationMode"), OK);
     assert_eq!(bounded.step(0.0, 0.05).0, OK);
     assert_eq!(bounded.step(0.05, 0.01).0, ERROR);
@@ -1197,9 +1203,7 @@ fn do_step_checks_the_step_size_the_communication_point_and_the_stop_slack() {
     // Far from t = 0 the ulps of the time dominate: at t = 1e6 s, 64 ulps
     // are 1.5e-8 s, far more than a thousandth of a 1 µs step.
     let late = cs();
-    // SAFETY: live instance.
-    let s = unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(late.c, 0, 0.0, 1e6, 0, 0.0) };
-    assert_eq!(s, OK);
+    assert_eq!(late.enter_init(None, 1e6, None), OK);
     assert_eq!(late.call("fmi3ExitInitializationMode"), OK);
     assert_eq!(late.step(1e6 + 3e-8, 1e-6).0, ERROR);
     assert_eq!(late.step(1e6 + 5e-9, 1e-6).0, OK);
@@ -1208,10 +1212,7 @@ fn do_step_checks_the_step_size_the_communication_point_and_the_stop_slack() {
     let stop = 1.0 - 1e-3;
     assert_eq!(stop + 1e-3 * 1.0, 1.0, "the limit is exact in doubles");
     let bounded = cs();
-    // SAFETY: live instance.
-    let s =
-        unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(bounded.c, 0, 0.0, 0.0, 1, stop) };
-    assert_eq!(s, OK);
+    assert_eq!(bounded.enter_init(None, 0.0, Some(stop)), OK);
     assert_eq!(bounded.call("fmi3ExitInitializationMode"), OK);
     assert_eq!(bounded.step(0.0, 1.0 + 1e-6).0, ERROR);
     bounded.log.assert_error(&["fmi3DoStep", "past stopTime"]);
@@ -1220,23 +1221,21 @@ fn do_step_checks_the_step_size_the_communication_point_and_the_stop_slack() {
 
 #[test]
 fn the_parameter_file_string_reads_back_what_was_set() {
-    type SetStrFn =
-        unsafe extern "C" fn(Instance, *const Vr, usize, *const *const c_char, usize) -> c_int;
-    type GetStrFn =
-        unsafe extern "C" fn(Instance, *const Vr, usize, *mut *const c_char, usize) -> c_int;
     let fmu = cs();
     let file = vr("parameter_file");
     let value = c"vehicle.toml".as_ptr();
     // SAFETY: one value reference and one NUL-terminated string.
-    let s = unsafe { f::<SetStrFn>("fmi3SetString")(fmu.c, &file, 1, &value, 1) };
+    let s = unsafe {
+        f::<SetAnyFn>("fmi3SetString")(fmu.c, &file, 1, (&value as *const *const c_char).cast(), 1)
+    };
     assert_eq!(s, OK);
     // Read in Initialization Mode (the file is read only when it ends).
-    // SAFETY: live instance.
-    let s = unsafe { f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 0, 0.0, 0.0, 0, 0.0) };
-    assert_eq!(s, OK);
+    assert_eq!(fmu.enter_init(None, 0.0, None), OK);
     let mut out: *const c_char = null();
     // SAFETY: one value reference and one writable slot.
-    let s = unsafe { f::<GetStrFn>("fmi3GetString")(fmu.c, &file, 1, &mut out, 1) };
+    let s = unsafe {
+        f::<GetAnyFn>("fmi3GetString")(fmu.c, &file, 1, (&mut out as *mut *const c_char).cast(), 1)
+    };
     assert_eq!(s, OK);
     assert!(!out.is_null());
     // SAFETY: the FMU returns a NUL-terminated string valid until its next call.
@@ -1274,11 +1273,7 @@ fn instance_in(mode: &str) -> Fmu {
     match mode {
         "Instantiated" => {}
         "InitializationMode" => {
-            // SAFETY: live instance.
-            let s = unsafe {
-                f::<EnterInitFn>("fmi3EnterInitializationMode")(fmu.c, 0, 0.0, 0.0, 0, 0.0)
-            };
-            assert_eq!(s, OK);
+            assert_eq!(fmu.enter_init(None, 0.0, None), OK);
         }
         "StepMode" | "EventMode" => fmu.init(),
         "ContinuousTimeMode" => {
@@ -1302,20 +1297,8 @@ fn calls_without_variables_are_allowed_in_the_modes_of_the_standards_state_table
     // the standard allows the call; "refused" (an error naming the mode)
     // where it does not; or the call's own refusal where it is allowed but
     // this FMU does not provide it.
-    type SetAnyFn = unsafe extern "C" fn(Instance, *const Vr, usize, *const c_void, usize) -> c_int;
     type OutDerFn =
         unsafe extern "C" fn(Instance, *const Vr, usize, *const i32, *mut f64, usize) -> c_int;
-    type DirFn = unsafe extern "C" fn(
-        Instance,
-        *const Vr,
-        usize,
-        *const Vr,
-        usize,
-        *const f64,
-        usize,
-        *mut f64,
-        usize,
-    ) -> c_int;
     let call = |fmu: &Fmu, function: &str| -> c_int {
         let mut x = [0.0; 16];
         // SAFETY: live instance; every array is empty (count 0) or holds
@@ -1327,9 +1310,17 @@ fn calls_without_variables_are_allowed_in_the_modes_of_the_standards_state_table
                     f::<OutDerFn>(function)(fmu.c, null(), 0, null(), null_mut(), 0)
                 }
                 "fmi3GetContinuousStates" => f::<ArrayFn>(function)(fmu.c, x.as_mut_ptr(), 16),
-                "fmi3GetDirectionalDerivative" => {
-                    f::<DirFn>(function)(fmu.c, null(), 0, null(), 0, null(), 0, null_mut(), 0)
-                }
+                "fmi3GetDirectionalDerivative" => f::<DerivativeFn>(function)(
+                    fmu.c,
+                    null(),
+                    0,
+                    null(),
+                    0,
+                    null(),
+                    0,
+                    null_mut(),
+                    0,
+                ),
                 _ => fmu.call(function),
             }
         }
