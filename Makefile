@@ -318,9 +318,8 @@ missions-tether: fmu $(VENV)/.installed
 # 3 s. Excluded (-E): the Jacobian/gradient/linearization functions of Model
 # Exchange (about 490 more mutants, `make mutants-jacobians`;
 # tests/model_exchange.rs checks them against central differences). A full
-# run takes one to two hours here, so
-# it is not in CI (CI replays the tests that kill the mutants). Narrow a run
-# with, e.g.,
+# run takes one to two hours here, so it is not in CI (CI replays the tests
+# that kill the mutants). Narrow a run with, e.g.,
 #   make mutants MUTANTS_PLANT_FILES="--file src/physics/rigid_body.rs" MUTANTS_FMI_FILES=
 # and re-test only the mutants missed last time with MUTANTS_ARGS=--iterate.
 # The outcomes go to mutants/last_run.json (committed) and the mutation
@@ -330,7 +329,8 @@ MUTANTS_PLANT_FILES ?= --file 'src/physics/*.rs' --file src/plant.rs --file src/
 MUTANTS_FMI_FILES ?= --file 'fmi/src/**/*.rs'
 MUTANTS_SUITES := physics physics_general_vehicle ports c_api model_exchange fmi3_c_api hardening state_machine abuse
 MUTANTS_PLANT_TESTS := --test-package amc_rov_iv --cargo-arg=--lib $(foreach t,$(MUTANTS_SUITES),--cargo-arg=--test=$(t))
-MUTANTS_FMI_TESTS := --test-package amc_rov_iv,fmi_export --cargo-arg=--lib $(foreach t,$(MUTANTS_SUITES) panic_guard,--cargo-arg=--test=$(t))
+MUTANTS_FMI_SUITES := $(MUTANTS_SUITES) panic_guard
+MUTANTS_FMI_TESTS := --test-package amc_rov_iv,fmi_export --cargo-arg=--lib $(foreach t,$(MUTANTS_FMI_SUITES),--cargo-arg=--test=$(t))
 MUTANTS_SELECT ?= -E 'jacobian|gradient|linearize'
 MUTANTS_OPTIONS = --profile mutants -j 1 --timeout 120 --build-timeout 900 $(MUTANTS_SELECT)
 MUTANTS_ARGS ?=
@@ -348,6 +348,6 @@ mutants:
 	@# cargo-mutants' own baseline tests only the mutated package (fmi_export),
 	@# which lacks the plant's test targets: the unmutated tree is tested here
 	@# with the same command instead, and cargo-mutants' baseline is skipped.
-	$(if $(strip $(MUTANTS_FMI_FILES)),nice cargo test --profile mutants -p amc_rov_iv -p fmi_export --lib $(foreach t,$(MUTANTS_SUITES) panic_guard,--test=$(t)) -q)
+	$(if $(strip $(MUTANTS_FMI_FILES)),nice cargo test --profile mutants -p amc_rov_iv -p fmi_export --lib $(foreach t,$(MUTANTS_FMI_SUITES),--test=$(t)) -q)
 	$(if $(strip $(MUTANTS_FMI_FILES)),-nice cargo mutants $(MUTANTS_OPTIONS) --baseline skip -p fmi_export $(MUTANTS_FMI_TESTS) $(MUTANTS_FMI_FILES) -o target/mutants-run-fmi $(MUTANTS_ARGS))
 	$(if $(strip $(MUTANTS_FMI_FILES)),$(call MUTANTS_RECORD,target/mutants-run-fmi))
