@@ -102,15 +102,23 @@ class Manoeuvre:
                 held = values
         return {name: float(held.get(name, 0.0)) for name in INPUT_NAMES}
 
-    def input_table(self) -> np.ndarray:
-        """fmpy input signal: two rows per segment, switch times repeated (steps)."""
+    def input_table(self, held: Mapping[str, float] | None = None) -> np.ndarray:
+        """fmpy input signal: two rows per segment, switch times repeated (steps).
+
+        ``held`` adds inputs the manoeuvre does not drive, each constant at its value
+        (``simulate`` passes every other input of the FMU at its start value, so fmpy
+        drives every input and has nothing to warn about).
+        """
+        held = dict(held or {})
         starts = [start for start, _ in self.segments]
         ends = starts[1:] + [self.stop_time]
-        dtype = [("time", np.float64)] + [(name, np.float64) for name in INPUT_NAMES]
+        names = list(INPUT_NAMES) + [n for n in held if n not in INPUT_NAMES]
+        dtype = [("time", np.float64)] + [(name, np.float64) for name in names]
         rows = []
         for start, end in zip(starts, ends):
-            values = tuple(self.inputs_at(start)[name] for name in INPUT_NAMES)
-            rows += [(start, *values), (end, *values)]
+            values = {**held, **self.inputs_at(start)}
+            row = tuple(values[name] for name in names)
+            rows += [(start, *row), (end, *row)]
         return np.array(rows, dtype=dtype)
 
 
@@ -258,6 +266,9 @@ def simulate(fmu: str | Path, manoeuvre: Manoeuvre, step: float = DEFAULT_STEP,
     ``step`` is the communication step and output interval; ``start_values``
     are parameter values or initial states (e.g. ``{"volume": ...}``).
     """
+    md = read_model_description(str(fmu))
+    others = {v.name: float(v.start or 0.0) for v in md.modelVariables
+              if v.causality == "input" and v.name not in INPUT_NAMES}
     return simulate_fmu(
         str(fmu),
         fmi_type="CoSimulation",
@@ -265,7 +276,7 @@ def simulate(fmu: str | Path, manoeuvre: Manoeuvre, step: float = DEFAULT_STEP,
         stop_time=manoeuvre.stop_time,
         step_size=step,
         output_interval=step,
-        input=manoeuvre.input_table(),
+        input=manoeuvre.input_table(others),
         start_values=dict(start_values or {}),
         step_finished=Progress(manoeuvre.name, manoeuvre.stop_time) if progress else None,
     )

@@ -152,220 +152,220 @@
       <Real unit="N" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="u1" valueReference="101" description="Voltage command of thruster 1 (clamped to +-t1_u_max)" causality="input" variability="continuous">
-      <Real unit="V" start="0.0"/>
+      <Real unit="V" start="0.0" min="-1000" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="u2" valueReference="102" description="Voltage command of thruster 2 (clamped to +-t2_u_max)" causality="input" variability="continuous">
-      <Real unit="V" start="0.0"/>
+      <Real unit="V" start="0.0" min="-1000" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="u3" valueReference="103" description="Voltage command of thruster 3 (clamped to +-t3_u_max)" causality="input" variability="continuous">
-      <Real unit="V" start="0.0"/>
+      <Real unit="V" start="0.0" min="-1000" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="current_n" valueReference="104" description="North component of the irrotational ocean current (NED)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-20" max="20"/>
     </ScalarVariable>
     <ScalarVariable name="current_e" valueReference="105" description="East component of the irrotational ocean current (NED)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-20" max="20"/>
     </ScalarVariable>
     <ScalarVariable name="current_d" valueReference="106" description="Down component of the irrotational ocean current (NED)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-20" max="20"/>
     </ScalarVariable>
     <ScalarVariable name="m" valueReference="201" description="Mass of the vehicle" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="2.975"/>
+      <Real unit="kg" start="2.975" min="1e-3" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="volume" valueReference="202" description="Displaced volume" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m3" start="0.002965"/>
+      <Real unit="m3" start="0.002965" min="0" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="rho" valueReference="203" description="Water density" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/m3" start="1000.0"/>
+      <Real unit="kg/m3" start="1000.0" min="1" max="2000"/>
     </ScalarVariable>
     <ScalarVariable name="g" valueReference="204" description="Acceleration of gravity" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" start="9.81"/>
+      <Real unit="m/s2" start="9.81" min="0" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="x_g" valueReference="205" description="CG x relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="y_g" valueReference="206" description="CG y relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="z_g" valueReference="207" description="CG z relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="x_b" valueReference="208" description="CB x relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="y_b" valueReference="209" description="CB y relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="z_b" valueReference="210" description="CB z relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="-0.04067409615494617"/>
+      <Real unit="m" start="-0.04067409615494617" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="I_x" valueReference="211" description="Moment of inertia about x through G" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.043653114750313596"/>
+      <Real unit="kg.m2" start="0.043653114750313596" min="0" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="I_y" valueReference="212" description="Moment of inertia about y through G" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.07405454599528699"/>
+      <Real unit="kg.m2" start="0.07405454599528699" min="0" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="I_z" valueReference="213" description="Moment of inertia about z through G" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.0917035482568695"/>
+      <Real unit="kg.m2" start="0.0917035482568695" min="0" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="I_xy" valueReference="214" description="Product of inertia xy about G" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.0"/>
+      <Real unit="kg.m2" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="I_xz" valueReference="215" description="Product of inertia xz about G" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="-0.0020180571028719893"/>
+      <Real unit="kg.m2" start="-0.0020180571028719893" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="I_yz" valueReference="216" description="Product of inertia yz about G" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.0"/>
+      <Real unit="kg.m2" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="X_udot" valueReference="217" description="Added mass in surge (SNAME, &lt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="-2.727697435436148"/>
+      <Real unit="kg" start="-2.727697435436148" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="Y_vdot" valueReference="218" description="Added mass in sway (&lt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="-3.3894984960326213"/>
+      <Real unit="kg" start="-3.3894984960326213" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="Z_wdot" valueReference="219" description="Added mass in heave (&lt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="-3.7891843304686397"/>
+      <Real unit="kg" start="-3.7891843304686397" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="K_pdot" valueReference="220" description="Added inertia in roll (&lt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="-0.055369326038389156"/>
+      <Real unit="kg.m2" start="-0.055369326038389156" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="M_qdot" valueReference="221" description="Added inertia in pitch (&lt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="-0.10536539928048458"/>
+      <Real unit="kg.m2" start="-0.10536539928048458" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="N_rdot" valueReference="222" description="Added inertia in yaw (&lt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="-0.10588429118915973"/>
+      <Real unit="kg.m2" start="-0.10588429118915973" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="X_u" valueReference="223" description="Linear surge damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg/s" start="-10.0108127244148"/>
+      <Real unit="kg/s" start="-10.0108127244148" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="Y_v" valueReference="224" description="Linear sway damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg/s" start="-11.053036153662365"/>
+      <Real unit="kg/s" start="-11.053036153662365" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="Z_w" valueReference="225" description="Linear heave damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg/s" start="-13.167174188017535"/>
+      <Real unit="kg/s" start="-13.167174188017535" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="K_p" valueReference="226" description="Linear roll damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg.m2/s" start="-0.21444189920586676"/>
+      <Real unit="kg.m2/s" start="-0.21444189920586676" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="M_q" valueReference="227" description="Linear pitch damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg.m2/s" start="-0.4012838014218787"/>
+      <Real unit="kg.m2/s" start="-0.4012838014218787" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="N_r" valueReference="228" description="Linear yaw damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg.m2/s" start="-0.38822886620989155"/>
+      <Real unit="kg.m2/s" start="-0.38822886620989155" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="X_uu" valueReference="229" description="Quadratic surge damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg/m" start="-40.0432508976592"/>
+      <Real unit="kg/m" start="-40.0432508976592" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="Y_vv" valueReference="230" description="Quadratic sway damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg/m" start="-44.21214461464946"/>
+      <Real unit="kg/m" start="-44.21214461464946" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="Z_ww" valueReference="231" description="Quadratic heave damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg/m" start="-52.66869675207014"/>
+      <Real unit="kg/m" start="-52.66869675207014" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="K_pp" valueReference="232" description="Quadratic roll damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg.m2" start="-0.09955909720011666"/>
+      <Real unit="kg.m2" start="-0.09955909720011666" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="M_qq" valueReference="233" description="Quadratic pitch damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg.m2" start="-0.3025951172622522"/>
+      <Real unit="kg.m2" start="-0.3025951172622522" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="N_rr" valueReference="234" description="Quadratic yaw damping (&lt;= 0)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="kg.m2" start="-0.27929912515837857"/>
+      <Real unit="kg.m2" start="-0.27929912515837857" min="-1e5" max="0"/>
     </ScalarVariable>
     <ScalarVariable name="t1_x" valueReference="235" description="Thruster 1 position x relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="-0.20659356074107096"/>
+      <Real unit="m" start="-0.20659356074107096" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="t1_y" valueReference="236" description="Thruster 1 position y relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="-0.095"/>
+      <Real unit="m" start="-0.095" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="t1_z" valueReference="237" description="Thruster 1 position z relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="t1_dx" valueReference="238" description="Thruster 1 direction x component (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="1.0"/>
+      <Real unit="1" start="1.0" min="-1e3" max="1e3"/>
     </ScalarVariable>
     <ScalarVariable name="t1_dy" valueReference="239" description="Thruster 1 direction y component (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.0"/>
+      <Real unit="1" start="0.0" min="-1e3" max="1e3"/>
     </ScalarVariable>
     <ScalarVariable name="t1_dz" valueReference="240" description="Thruster 1 direction z component (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.0"/>
+      <Real unit="1" start="0.0" min="-1e3" max="1e3"/>
     </ScalarVariable>
     <ScalarVariable name="t1_k_fwd" valueReference="241" description="Thruster 1 gain for positive voltage (magnitude)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="N/V" start="0.4341164232231704"/>
+      <Real unit="N/V" start="0.4341164232231704" min="0" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="t1_k_rev" valueReference="242" description="Thruster 1 gain for negative voltage (magnitude)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="N/V" start="0.2604698539339022"/>
+      <Real unit="N/V" start="0.2604698539339022" min="0" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="t1_u_max" valueReference="243" description="Thruster 1 voltage limit" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V" start="12.0"/>
+      <Real unit="V" start="12.0" min="0" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="t1_tau" valueReference="244" description="Thruster 1 first-order lag time constant (0 = none)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="s" start="0.2"/>
+      <Real unit="s" start="0.2" min="0" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="t2_x" valueReference="245" description="Thruster 2 position x relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="-0.20659356074107096"/>
+      <Real unit="m" start="-0.20659356074107096" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="t2_y" valueReference="246" description="Thruster 2 position y relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.095"/>
+      <Real unit="m" start="0.095" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="t2_z" valueReference="247" description="Thruster 2 position z relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="t2_dx" valueReference="248" description="Thruster 2 direction x component (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="1.0"/>
+      <Real unit="1" start="1.0" min="-1e3" max="1e3"/>
     </ScalarVariable>
     <ScalarVariable name="t2_dy" valueReference="249" description="Thruster 2 direction y component (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.0"/>
+      <Real unit="1" start="0.0" min="-1e3" max="1e3"/>
     </ScalarVariable>
     <ScalarVariable name="t2_dz" valueReference="250" description="Thruster 2 direction z component (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.0"/>
+      <Real unit="1" start="0.0" min="-1e3" max="1e3"/>
     </ScalarVariable>
     <ScalarVariable name="t2_k_fwd" valueReference="251" description="Thruster 2 gain for positive voltage (magnitude)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="N/V" start="0.4341164232231704"/>
+      <Real unit="N/V" start="0.4341164232231704" min="0" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="t2_k_rev" valueReference="252" description="Thruster 2 gain for negative voltage (magnitude)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="N/V" start="0.2604698539339022"/>
+      <Real unit="N/V" start="0.2604698539339022" min="0" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="t2_u_max" valueReference="253" description="Thruster 2 voltage limit" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V" start="12.0"/>
+      <Real unit="V" start="12.0" min="0" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="t2_tau" valueReference="254" description="Thruster 2 first-order lag time constant (0 = none)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="s" start="0.2"/>
+      <Real unit="s" start="0.2" min="0" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="t3_x" valueReference="255" description="Thruster 3 position x relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="t3_y" valueReference="256" description="Thruster 3 position y relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="t3_z" valueReference="257" description="Thruster 3 position z relative to CO (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="t3_dx" valueReference="258" description="Thruster 3 direction x component (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.0"/>
+      <Real unit="1" start="0.0" min="-1e3" max="1e3"/>
     </ScalarVariable>
     <ScalarVariable name="t3_dy" valueReference="259" description="Thruster 3 direction y component (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.0"/>
+      <Real unit="1" start="0.0" min="-1e3" max="1e3"/>
     </ScalarVariable>
     <ScalarVariable name="t3_dz" valueReference="260" description="Thruster 3 direction z component (body)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="1.0"/>
+      <Real unit="1" start="1.0" min="-1e3" max="1e3"/>
     </ScalarVariable>
     <ScalarVariable name="t3_k_fwd" valueReference="261" description="Thruster 3 gain for positive voltage (magnitude)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="N/V" start="0.4341164232231704"/>
+      <Real unit="N/V" start="0.4341164232231704" min="0" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="t3_k_rev" valueReference="262" description="Thruster 3 gain for negative voltage (magnitude)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="N/V" start="0.2604698539339022"/>
+      <Real unit="N/V" start="0.2604698539339022" min="0" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="t3_u_max" valueReference="263" description="Thruster 3 voltage limit" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V" start="12.0"/>
+      <Real unit="V" start="12.0" min="0" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="t3_tau" valueReference="264" description="Thruster 3 first-order lag time constant (0 = none)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="s" start="0.2"/>
+      <Real unit="s" start="0.2" min="0" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="h_max" valueReference="265" description="Largest internal RK4 step" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="s" start="0.005"/>
+      <Real unit="s" start="0.005" min="1e-9" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="solver" valueReference="300" description="Integrator: 1 = classical RK4 with equal substeps of at most h_max; 2 = adaptive Dormand-Prince 5(4) with the tolerance of fmi2SetupExperiment (default 1e-8) and steps of at most h_max" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="1"/>
+      <Integer start="1" min="1" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="parameter_file" valueReference="400" description="TOML parameter set, absolute or relative to the FMU's resources/ folder; empty = built-in defaults. Precedence: defaults &lt; file &lt; start values set by the importer" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
@@ -440,40 +440,40 @@
       <Real unit="N/s" derivative="95"/>
     </ScalarVariable>
     <ScalarVariable name="F_ext_n" valueReference="107" description="North component (NED) of an external force applied at the attachment point (att_x, att_y, att_z), e.g. a tether; it rotates with the vehicle into the body frame and adds its moment about CO" causality="input" variability="continuous">
-      <Real unit="N" start="0.0"/>
+      <Real unit="N" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="F_ext_e" valueReference="108" description="East component (NED) of an external force applied at the attachment point (att_x, att_y, att_z), e.g. a tether; it rotates with the vehicle into the body frame and adds its moment about CO" causality="input" variability="continuous">
-      <Real unit="N" start="0.0"/>
+      <Real unit="N" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="F_ext_d" valueReference="109" description="Down component (NED) of an external force applied at the attachment point (att_x, att_y, att_z), e.g. a tether; it rotates with the vehicle into the body frame and adds its moment about CO" causality="input" variability="continuous">
-      <Real unit="N" start="0.0"/>
+      <Real unit="N" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="X_ext" valueReference="110" description="External surge force in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
-      <Real unit="N" start="0.0"/>
+      <Real unit="N" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="Y_ext" valueReference="111" description="External sway force in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
-      <Real unit="N" start="0.0"/>
+      <Real unit="N" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="Z_ext" valueReference="112" description="External heave force in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
-      <Real unit="N" start="0.0"/>
+      <Real unit="N" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="K_ext" valueReference="113" description="External roll moment about CO in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
-      <Real unit="N.m" start="0.0"/>
+      <Real unit="N.m" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="M_ext" valueReference="114" description="External pitch moment about CO in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
-      <Real unit="N.m" start="0.0"/>
+      <Real unit="N.m" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="N_ext" valueReference="115" description="External yaw moment about CO in the body frame (a generalized force about CO: manipulator, contact, waves), added to the thruster forces" causality="input" variability="continuous">
-      <Real unit="N.m" start="0.0"/>
+      <Real unit="N.m" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="att_x" valueReference="266" description="Attachment point of the external NED force (F_ext_*), x relative to CO (body); the point whose position and velocity att_* report" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="att_y" valueReference="267" description="Attachment point of the external NED force (F_ext_*), y relative to CO (body); the point whose position and velocity att_* report" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="att_z" valueReference="268" description="Attachment point of the external NED force (F_ext_*), z relative to CO (body); the point whose position and velocity att_* report" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="u_dot" valueReference="16" description="Surge acceleration du/dt (body-frame components of the time derivative of nu, direct feedthrough of the forces)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>

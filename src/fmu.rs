@@ -5,13 +5,13 @@
 
 use crate::physics::integrator::{SubstepError, MAX_SUBSTEPS};
 use crate::physics::model_exchange::Linearization;
-use crate::physics::vehicle::{StateVector, StepError, STATE_LEN};
+use crate::physics::vehicle::{StateVector, StepError, STATE_BOUND, STATE_LEN};
 use crate::plant::{Plant, Snapshot, DEFAULT_TOLERANCE, SNAPSHOT_VALUES};
 use crate::variables::{
     Derivative, Input, IntParam, Output, RealVar, Signal, StrParam, GUID, MODEL_IDENTIFIER,
     STATE_VALUE_REFERENCES,
 };
-use fmi_export::{Access, Model, StepFailure, VarType, Variable};
+use fmi_export::{Model, StepFailure, VarType, Variable};
 use std::path::Path;
 
 impl Model for Plant {
@@ -28,31 +28,7 @@ impl Model for Plant {
     }
 
     fn variable(kind: VarType, vr: u32) -> Option<Variable> {
-        match kind {
-            VarType::Real => RealVar::from_value_reference(vr).map(|var| Variable {
-                name: var.name(),
-                access: match var {
-                    RealVar::Input(_) => Access::Input,
-                    RealVar::Output(_) => Access::OutputWithStart,
-                    RealVar::Param(p) if p.is_tunable() => Access::TunableParameter,
-                    RealVar::Param(_) => Access::FixedParameter,
-                    RealVar::Signal(_) => Access::CalculatedOutput,
-                    RealVar::Local(_) | RealVar::Derivative(_) => Access::CalculatedLocal,
-                },
-            }),
-            VarType::Integer => IntParam::from_value_reference(vr).map(|p| Variable {
-                name: p.name(),
-                access: if p.is_tunable() {
-                    Access::TunableParameter
-                } else {
-                    Access::FixedParameter
-                },
-            }),
-            VarType::String => StrParam::from_value_reference(vr).map(|p| Variable {
-                name: p.name(),
-                access: Access::FixedParameter,
-            }),
-        }
+        crate::variables::table::variable(kind, vr)
     }
 
     fn get_real(&self, vr: u32) -> f64 {
@@ -316,6 +292,13 @@ fn step_failure(plant: &Plant, error: StepError, from: f64, step: f64) -> StepFa
         StepError::ToleranceNotMet => StepFailure::Refused(format!(
             "the adaptive solver (solver = 2) cannot meet its tolerance {:e} over the step of {step} s (its error control kept rejecting until the step fell below 1e-12 of it or {MAX_SUBSTEPS} attempts were used: stiff parameters or a tolerance below round-off); the state before the step is kept; loosen the tolerance, lower h_max or use solver = 1",
             plant.tolerance()
+        )),
+        StepError::OutOfDomain { index, value } => StepFailure::Failed(format!(
+            "the state {} = {value} left the domain the model is valid for (magnitude at most {STATE_BOUND:e}) in the step of {step} s from t = {from}: the integration went unstable (check the parameters and inputs, or lower h_max); the state before the step is kept",
+            STATE_VALUE_REFERENCES
+                .get(index)
+                .and_then(|&vr| RealVar::from_value_reference(vr))
+                .map_or("?", |v| v.name())
         )),
         StepError::NonFinite { after } => StepFailure::Failed(format!(
             "the state became non-finite {after} s into the step from t = {from} (check the parameters); the state before the step is kept"

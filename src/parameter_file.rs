@@ -12,7 +12,9 @@
 //! wrong units and non-finite values are refused with a message naming the
 //! key; physical validity is checked afterwards with all other parameters.
 
+use crate::variables::table::variable;
 use crate::variables::Param;
+use fmi_export::VarType;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -65,6 +67,14 @@ pub fn parse(text: &str, origin: &str) -> Result<Vec<(Param, f64)>, String> {
                 "{origin}: parameter \"{key}\" = {} is not a finite number",
                 entry.value
             ));
+        }
+        if let Some(var) = variable(VarType::Real, param.value_reference()) {
+            if !(var.min..=var.max).contains(&entry.value) {
+                return Err(format!(
+                    "{origin}: parameter \"{key}\" = {} is outside its range [{}, {}] (min and max of the model description)",
+                    entry.value, var.min, var.max
+                ));
+            }
         }
         out.push((param, entry.value));
     }

@@ -12,6 +12,9 @@ Standard library only. It runs, in the project root,
    committed fuzz corpus and regression inputs);
 5. ``bash tools/check_memory.sh`` (valgrind), which writes
    ``target/reliability/memory.json``;
+6. ``cargo test --release -p fmi_conformance --test hardening``, which writes
+   ``target/conformance/hardening.json`` (``reliability.py --hardening`` runs
+   only this and rewrites only its section);
 
 reads ``fuzz/campaign.json``, written by the last fuzzing campaign
 (``tools/fuzz_campaign.sh``, not re-run here: it takes ten minutes or more
@@ -666,15 +669,59 @@ def mutation_section() -> tuple[list[str], bool]:
 def rewrite_mutation_section() -> None:
     """Replaces the mutation-testing section of docs/reliability.md."""
     lines, _ = mutation_section()
+    rewrite_section(MUTATION_HEADING, lines)
+
+
+HARDENING_HEADING = "## Hardening of every FMU, generated from its model description"
+HARDENING_JSON = ROOT / "target" / "conformance" / "hardening.json"
+
+
+def hardening_section(r: Run) -> tuple[list[str], bool]:
+    """The cases of conformance/tests/hardening.rs per FMU x interface x FMI version."""
+    out = [HARDENING_HEADING, ""]
+    rows = json.loads(HARDENING_JSON.read_text()) if r.ok and HARDENING_JSON.is_file() else []
+    out += [
+        "Every input, tunable parameter and fixed parameter of type Real or Integer of every "
+        "FMU, through every interface it offers and both FMI versions, as an importer calls it "
+        "(`cargo test --release -p fmi_conformance --test hardening`). The cases are generated "
+        "from each FMU's model description, so a port added tomorrow is covered the day it is "
+        "added: its `min`/`max` are required by the build (`fmi_model_description::checks`). "
+        "Refused values (NaN, +Inf, -Inf, above `max`, below `min`; before initialization and, "
+        "for inputs and tunable parameters, after it) must return Error with a logged error "
+        "naming the variable and leave an instance that `Reset` makes usable again; extreme "
+        "values (`min` and `max`, or +-1e300 where no range is declared) must never make a "
+        "call answer OK while a value it hands out, or any Real variable read after it, is "
+        "not finite.",
+        "",
+    ]
+    if not rows:
+        out += [f"**The suite did not run ({r.describe()}).**", ""]
+        return out, False
+    out += ["| FMU | interface | FMI | cases | wrong |", "|---|---|---|---:|---:|"]
+    for row in rows:
+        out.append(f"| `{row['fmu']}` | {row['interface']} | {row['fmi']} | {row['cases']} | {row['wrong']} |")
+    total = sum(row["cases"] for row in rows)
+    wrong = sum(row["wrong"] for row in rows)
+    out += ["", f"{total} cases in all, {wrong} wrong answers.", ""]
+    return out, wrong == 0 and r.ok
+
+
+def rewrite_section(heading: str, lines: list[str]) -> None:
+    """Replaces (or appends) the section under `heading` of docs/reliability.md."""
     doc = OUT.read_text() if OUT.is_file() else ""
-    start = doc.find(MUTATION_HEADING)
+    start = doc.find(heading)
     if start < 0:
         new = doc.rstrip() + "\n\n" + "\n".join(lines).rstrip() + "\n"
     else:
-        nxt = doc.find("\n## ", start + len(MUTATION_HEADING))
+        nxt = doc.find("\n## ", start + len(heading))
         tail = doc[nxt:] if nxt >= 0 else ""
         new = doc[:start] + "\n".join(lines).rstrip() + "\n" + tail
     OUT.write_text(new)
+
+
+def run_hardening() -> Run:
+    return run(["cargo", "test", "--release", "-p", "fmi_conformance", "--test", "hardening",
+                "--", "--nocapture"])
 
 
 START = time.time()
@@ -688,14 +735,20 @@ def main() -> int:
         print(f"wrote {MUTANTS_RECORD.relative_to(ROOT)} and the mutation section of "
               f"{OUT.relative_to(ROOT)}")
         return 0
-    build = run(["cargo", "build", "--release", "--lib"])
+    if sys.argv[1:] == ["--hardening"]:
+        lines, ok = hardening_section(run_hardening())
+        rewrite_section(HARDENING_HEADING, lines)
+        print(f"wrote the hardening section of {OUT.relative_to(ROOT)}")
+        return 0 if ok else 1
+    build = run(["cargo", "build", "--release", "--workspace"])
     abuse = run(["cargo", "test", "--release", "--test", "abuse"])
     conc = run(["cargo", "test", "--release", "--test", "concurrency", "--", "--nocapture"])
     replay = run(["cargo", "test", "--release", "--test", "fuzz_corpus", "--", "--nocapture"])
     memory = run(["bash", "tools/check_memory.sh"])
+    hardening = run_hardening()
 
     sections, oks = [], [build.ok]
-    for lines, ok in (abuse_section(abuse), concurrency_section(conc),
+    for lines, ok in (abuse_section(abuse), hardening_section(hardening), concurrency_section(conc),
                       memory_section(memory), fuzz_section(replay),
                       mutation_section()):
         sections += lines

@@ -30,6 +30,15 @@ def inputs():
     return rows
 
 
+def input_range(name, unit):
+    """The declared range of an input (docs/reliability.md, "Declared ranges"):
+    positions within 100 km, end velocities within 100 m/s, currents within
+    20 m/s, as the plant's."""
+    if name.startswith("current_"):
+        return ("-20", "20")
+    return {"m": ("-1e5", "1e5"), "m/s": ("-100", "100")}[unit]
+
+
 def outputs():
     rows = []
     for k, (n, name) in enumerate(AXES):
@@ -64,8 +73,8 @@ REAL_PARAMETERS = [
     ("seabed_damping", 214, "Seabed contact damping per unit area (MoorDyn cb)", "Pa.s/m", 3.0e5),
 ]
 INTEGER_PARAMETERS = [
-    ("segments", 301, f"Number of segments N (1..{MAX_SEGMENTS}); nodes 0..N", 20),
-    ("seabed_contact", 302, "Seabed contact: 0 = off (default), 1 = on", 0),
+    ("segments", 301, f"Number of segments N (1..{MAX_SEGMENTS}); nodes 0..N", 20, (1, MAX_SEGMENTS)),
+    ("seabed_contact", 302, "Seabed contact: 0 = off (default), 1 = on", 0, (0, 1)),
 ]
 UNITS = ["m", "m/s", "N", "N.s", "kg/m", "kg/m3", "m/s2", "Pa/m", "Pa.s/m"]
 BASE = {
@@ -113,15 +122,16 @@ def main():
         return index
 
     for name, vr, desc, unit, start in inputs():
-        var(name, vr, desc, "input", "continuous", f'<Real unit="{unit}" start="{start!r}"/>')
+        lo, hi = input_range(name, unit)
+        var(name, vr, desc, "input", "continuous", f'<Real unit="{unit}" start="{start!r}" min="{lo}" max="{hi}"/>')
     for name, vr, desc, unit in outputs():
         output_indices.append(var(name, vr, desc, "output", "continuous", f'<Real unit="{unit}"/>'))
     output_indices.append(var("substeps", 120, "Substeps of the last communication step (the stability limit of the explicit integrator)", "output", "discrete", "<Integer/>"))
     for name, vr, desc, unit, start in REAL_PARAMETERS:
         body = f'<Real unit="{unit}" start="{start!r}"/>' if unit != "1" else f'<Real start="{start!r}"/>'
         var(name, vr, desc, "parameter", "fixed", body, "exact")
-    for name, vr, desc, start in INTEGER_PARAMETERS:
-        var(name, vr, desc, "parameter", "fixed", f'<Integer start="{start}"/>', "exact")
+    for name, vr, desc, start, (lo, hi) in INTEGER_PARAMETERS:
+        var(name, vr, desc, "parameter", "fixed", f'<Integer start="{start}" min="{lo}" max="{hi}"/>', "exact")
     w("  </ModelVariables>")
     w("  <ModelStructure>\n    <Outputs>")
     for i in output_indices:

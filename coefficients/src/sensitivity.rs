@@ -136,6 +136,7 @@ fn step_failed(e: &amc_rov_iv::physics::vehicle::StepError) -> ParameterError {
         name: "simulation",
         value: match e {
             amc_rov_iv::physics::vehicle::StepError::NonFinite { after } => *after,
+            amc_rov_iv::physics::vehicle::StepError::OutOfDomain { value, .. } => *value,
             amc_rov_iv::physics::vehicle::StepError::Substeps(_)
             | amc_rov_iv::physics::vehicle::StepError::ToleranceNotMet => f64::NAN,
         },

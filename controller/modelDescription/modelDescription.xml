@@ -74,49 +74,49 @@
   <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.02"/>
   <ModelVariables>
     <ScalarVariable name="x" valueReference="1" description="Measured: North position (plant output x)" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e7" max="1e7"/>
     </ScalarVariable>
     <ScalarVariable name="y" valueReference="2" description="Measured: East position (plant output y)" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e7" max="1e7"/>
     </ScalarVariable>
     <ScalarVariable name="z" valueReference="3" description="Measured: Depth, NED down (plant output z)" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e7" max="1e7"/>
     </ScalarVariable>
     <ScalarVariable name="phi" valueReference="4" description="Measured: Roll angle (plant output phi)" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" start="0.0" min="-1e6" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="theta" valueReference="5" description="Measured: Pitch angle (plant output theta)" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" start="0.0" min="-1e6" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="psi" valueReference="6" description="Measured: Heading (plant output psi)" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" start="0.0" min="-1e6" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="u" valueReference="7" description="Measured: Surge velocity over ground (plant output u)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="v" valueReference="8" description="Measured: Sway velocity over ground (plant output v)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="w" valueReference="9" description="Measured: Heave velocity over ground (plant output w)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="p" valueReference="10" description="Measured: Roll rate (plant output p)" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="q" valueReference="11" description="Measured: Pitch rate (plant output q)" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="r" valueReference="12" description="Measured: Yaw rate (plant output r)" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="z_ref" valueReference="21" description="Depth reference (used when guidance = 0)" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e7" max="1e7"/>
     </ScalarVariable>
     <ScalarVariable name="psi_ref" valueReference="22" description="Heading reference (used when guidance = 0); any angle, the error is wrapped to (-pi, pi]" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" start="0.0" min="-1e6" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="u_ref" valueReference="23" description="Surge speed reference (used when guidance = 0)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="u1" valueReference="101" description="Voltage command of thruster 1 (port horizontal): common + differential, within +-u_max; 0 before the first step" causality="output" variability="continuous">
       <Real unit="V"/>
@@ -143,55 +143,55 @@
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="Kp_z" valueReference="201" description="Depth PID proportional gain" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V/m" start="80.0"/>
+      <Real unit="V/m" start="80.0" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="Ki_z" valueReference="202" description="Depth PID integral gain" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V/(m.s)" start="4.0"/>
+      <Real unit="V/(m.s)" start="4.0" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="Kd_z" valueReference="203" description="Depth PID derivative gain (on the measured depth rate)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V.s/m" start="20.0"/>
+      <Real unit="V.s/m" start="20.0" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="Kp_psi" valueReference="204" description="Heading PID proportional gain (differential voltage)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V/rad" start="16.0"/>
+      <Real unit="V/rad" start="16.0" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="Ki_psi" valueReference="205" description="Heading PID integral gain" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V/(rad.s)" start="0.1"/>
+      <Real unit="V/(rad.s)" start="0.1" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="Kd_psi" valueReference="206" description="Heading PID derivative gain (on the measured yaw rate r)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V.s/rad" start="8.0"/>
+      <Real unit="V.s/rad" start="8.0" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="Kp_u" valueReference="207" description="Surge speed PID proportional gain (common-mode voltage)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V.s/m" start="40.0"/>
+      <Real unit="V.s/m" start="40.0" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="Ki_u" valueReference="208" description="Surge speed PID integral gain" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V/m" start="40.0"/>
+      <Real unit="V/m" start="40.0" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="Kd_u" valueReference="209" description="Surge speed PID derivative gain (on the measured surge acceleration)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V.s2/m" start="0.0"/>
+      <Real unit="V.s2/m" start="0.0" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="u_max" valueReference="210" description="Voltage limit of every thruster (saturation and anti-windup)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="V" start="12.0"/>
+      <Real unit="V" start="12.0" min="0" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="cruise_speed" valueReference="211" description="Surge speed along the path; speed limit of station keeping" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="m/s" start="0.25"/>
+      <Real unit="m/s" start="0.25" min="0" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="los_lookahead" valueReference="212" description="LOS lookahead distance Delta" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="m" start="0.5"/>
+      <Real unit="m" start="0.5" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="los_ki" valueReference="213" description="Integral LOS gain (0 = plain LOS)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1/s" start="0.3"/>
+      <Real unit="1/s" start="0.3" min="0" max="1e3"/>
     </ScalarVariable>
     <ScalarVariable name="acceptance_radius" valueReference="214" description="Radius of the circle of acceptance around each waypoint" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="m" start="0.5"/>
+      <Real unit="m" start="0.5" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="station_gain" valueReference="215" description="Station keeping: surge speed reference per metre of position error along the body x axis" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1/s" start="0.3"/>
+      <Real unit="1/s" start="0.3" min="0" max="1e3"/>
     </ScalarVariable>
     <ScalarVariable name="guidance" valueReference="301" description="Reference source: 0 = the z_ref, psi_ref, u_ref inputs; 1 = LOS guidance through the waypoints" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="0"/>
+      <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="station_keeping" valueReference="302" description="With guidance = 1, after the last waypoint: 1 = hold position there; 0 = stop thrusting horizontally, hold heading and depth" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="1"/>
+      <Integer start="1" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="waypoints" valueReference="401" description="Waypoints x,y,z [m, NED] separated by ';' or newlines, e.g. '0,0,1.5;10,0,1.5'" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>

@@ -15,12 +15,106 @@ use std::collections::HashMap;
 use std::ffi::CString;
 use std::path::PathBuf;
 
+/// What an instance says when it enters its `Error` state, in both versions:
+/// after a call returned an error status the standard allows no further
+/// simulation (FMI 2.0.4 §2.1.3 `fmi2Error`, FMI 3.0 §2.2.3 `fmi3Error`:
+/// "the simulation must not be continued"), only reading values for
+/// debugging, restoring an FMU state saved earlier, resetting or freeing
+/// the instance.
+pub const ERROR_STATE_NOTE: &str = "the instance is now in state Error, as the standard requires after an error status: read values for debugging, restore an FMU state saved earlier (SetFMUState) or reset the instance (Reset) to go on";
+
+/// The time instants that bound how far back Model Exchange's `SetTime`
+/// may go: the start time, the last event (`EnterEventMode`, or the end of
+/// initialization, which leaves the instance in Event Mode) and the last two
+/// completed integrator steps. Going back is allowed for the importer's
+/// interpolation within the current step, never over an event (FMI 2.0.4
+/// §3.2.2, FMI 3.0 §3.2.1 `fmi3SetTime`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TimeHistory {
+    start: Option<f64>,
+    event: Option<f64>,
+    /// The times of the last and of the second-last completed step.
+    completed: [Option<f64>; 2],
+}
+
+impl TimeHistory {
+    /// Initialization ended at `t` (the start time) in Event Mode.
+    pub fn initialized(&mut self, t: f64) {
+        *self = TimeHistory {
+            start: Some(t),
+            event: Some(t),
+            completed: [None; 2],
+        };
+    }
+
+    /// `EnterEventMode` at `t`.
+    pub fn event(&mut self, t: f64) {
+        self.event = Some(t);
+    }
+
+    /// `CompletedIntegratorStep` at `t`.
+    pub fn completed(&mut self, t: f64) {
+        self.completed = [Some(t), self.completed[0]];
+    }
+
+    /// An FMU state saved at `t` was restored: nothing before it can be
+    /// revisited (the history after it is gone).
+    pub fn restored(&mut self, t: f64) {
+        *self = TimeHistory {
+            start: self.start.map(|s| s.min(t)),
+            event: Some(t),
+            completed: [None; 2],
+        };
+    }
+
+    /// Why `t` is refused, if it lies before the start time, the last event,
+    /// or the completed step `steps_back` steps ago (1: the last, as FMI 2.0
+    /// says; 2: the second-last, as FMI 3.0 says).
+    pub fn refusal(&self, t: f64, steps_back: usize, function: &str) -> Option<String> {
+        let step = steps_back
+            .checked_sub(1)
+            .and_then(|k| self.completed.get(k).copied().flatten());
+        let step_name = if steps_back == 1 {
+            "the last CompletedIntegratorStep"
+        } else {
+            "the second-last CompletedIntegratorStep"
+        };
+        // Formatted only for a refusal: the accepted path allocates nothing.
+        [
+            (self.start, "the start time"),
+            (self.event, "the last event (EnterEventMode)"),
+            (step, step_name),
+        ]
+        .into_iter()
+        .find_map(|(bound, what)| {
+            bound.filter(|&b| t < b).map(|b| {
+                format!(
+                    "time = {t} lies before {what} at t = {b}; {function} may go back in time only as far as that"
+                )
+            })
+        })
+    }
+}
+
 /// A refused call whose reason has been logged; the instance is unchanged.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Refused;
 
 /// The result of a checked operation.
 pub type Checked<T> = Result<T, Refused>;
+
+/// Refuses a value outside the variable's declared range (`min`/`max` of
+/// the model description), naming the variable and the range.
+fn in_range(var: Variable, value: f64) -> Result<(), String> {
+    if (var.min..=var.max).contains(&value) {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} = {value} is outside its range [{}, {}] (min and max of the model description); the previous value is kept",
+            var.name, var.min, var.max
+        ))
+    }
+}
 
 /// The version-independent part of an instance of model `M` whose
 /// calling-sequence state is `S`.
@@ -32,6 +126,8 @@ pub struct Core<M: Model, S> {
     pub model: M,
     /// The FMU's resources directory, if the importer gave a usable one.
     pub resources: Option<PathBuf>,
+    /// How far back Model Exchange's `SetTime` may go.
+    pub times: TimeHistory,
     /// Strings handed out by the String getter, valid until its next call.
     strings: Vec<CString>,
     saved: HashMap<usize, Box<SavedState<M::Snapshot, S>>>,
@@ -44,6 +140,7 @@ impl<M: Model, S: MachineCode> Core<M, S> {
             logger,
             model: M::new(),
             resources,
+            times: TimeHistory::default(),
             strings: Vec::new(),
             saved: HashMap::new(),
         }
@@ -137,8 +234,37 @@ impl<M: Model, S: MachineCode> Core<M, S> {
         Ok(())
     }
 
+    /// Refuses values about to be handed to the importer if one is not
+    /// finite, naming it (`name(i)` names the `i`-th value): no call answers
+    /// OK with a non-finite output, state or derivative.
+    pub fn finite_out(
+        &self,
+        func: &str,
+        values: &[f64],
+        name: impl Fn(usize) -> String,
+    ) -> Checked<()> {
+        match values.iter().position(|v| !v.is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(self.refuse(
+                func,
+                &format!(
+                    "{} = {} is not finite: the model cannot compute it at this point (its states, inputs or parameters have left the range it is valid for)",
+                    name(i),
+                    values.get(i).copied().unwrap_or(f64::NAN)
+                ),
+            )),
+        }
+    }
+
+    /// The name of the Real variable `vr`, for messages.
+    pub fn real_name(vr: u32) -> String {
+        M::variable(VarType::Real, vr)
+            .map_or_else(|| format!("value reference {vr}"), |v| v.name.to_string())
+    }
+
     /// Sets Real (Float64) variables: every value is checked first (value
-    /// reference, `settable`, finite); if any is refused nothing is set.
+    /// reference, `settable`, finite, within the declared range); if any is
+    /// refused nothing is set.
     /// Parameter changes of an `initialized` model are validated and applied
     /// atomically on a trial copy of the model.
     pub fn set_real(
@@ -154,7 +280,7 @@ impl<M: Model, S: MachineCode> Core<M, S> {
             let value = values.get(i).copied().unwrap_or(f64::NAN);
             any_parameter |= var.access == Access::TunableParameter;
             if value.is_finite() {
-                Ok(())
+                in_range(var, value)
             } else {
                 Err(format!(
                     "{} = {value} is not a finite number; the previous value is kept",
@@ -185,8 +311,9 @@ impl<M: Model, S: MachineCode> Core<M, S> {
         Ok(self.finish(func, &warnings))
     }
 
-    /// Sets Integer (Int32) variables once all are checked; their values are
-    /// checked by the model at initialization.
+    /// Sets Integer (Int32) variables once all are checked (value reference,
+    /// `settable`, within the declared range); the model checks them further
+    /// at initialization.
     pub fn set_integer(
         &mut self,
         func: &str,
@@ -194,7 +321,11 @@ impl<M: Model, S: MachineCode> Core<M, S> {
         values: &[i32],
         settable: impl Fn(Variable) -> Result<(), String>,
     ) -> Checked<()> {
-        self.check_settable_all(func, VarType::Integer, vrs, &settable, |_, _| Ok(()))?;
+        self.check_settable_all(func, VarType::Integer, vrs, &settable, |i, var| {
+            values
+                .get(i)
+                .map_or(Ok(()), |&value| in_range(var, f64::from(value)))
+        })?;
         for (&vr, &value) in vrs.iter().zip(values) {
             self.model.set_integer(vr, value);
         }
@@ -313,7 +444,10 @@ impl<M: Model, S: MachineCode> Core<M, S> {
             (s.snapshot.clone(), s.machine)
         };
         match self.model.restore(&snapshot, machine.is_initialized()) {
-            Ok(()) => Ok(machine),
+            Ok(()) => {
+                self.times.restored(self.model.time());
+                Ok(machine)
+            }
             Err(e) => Err(self.refuse(func, &format!("the saved state is not valid: {e}"))),
         }
     }

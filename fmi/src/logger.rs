@@ -3,9 +3,9 @@
 //! Messages are formatted completely in Rust. FMI 2.0's `fmi2CallbackLogger`
 //! takes the instance name and treats the message as a printf format, so
 //! every `%` is doubled for it; FMI 3.0's `fmi3LogMessageCallback` takes
-//! neither (the message is plain text). Errors and warnings always reach the
-//! logger (when one was given); debug messages (`logCalls`) only with
-//! logging on and the category enabled.
+//! neither (the message is plain text). Errors always reach the logger
+//! (when one was given); warnings and debug messages (`logCalls`) only with
+//! their category enabled ([`Logger::log`]).
 
 use crate::fmi2::types::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
 use crate::fmi3::types::{fmi3InstanceEnvironment, fmi3LogMessageCallback, fmi3Status};
@@ -245,12 +245,20 @@ impl Logger {
             && self.enabled.get(category.index()).copied().unwrap_or(false)
     }
 
-    /// Passes one message to the importer. Errors and warnings always go
-    /// through; `logCalls` messages only when enabled.
+    /// Passes one message to the importer. Errors (`Error`, `Fatal`) always
+    /// go through; warnings and `logCalls` messages only when their category
+    /// is enabled (by `loggingOn` at instantiation or by `SetDebugLogging`).
+    ///
+    /// This is FMI 3.0's rule for `loggingOn` (§2.3.1: with logging off the
+    /// callback "must not be called by the FMU, except for error
+    /// conditions", which it "should" log regardless of the settings),
+    /// followed in both versions: FMI 2.0 says no more than that logging is
+    /// disabled.
     pub fn log(&self, status: impl Into<Status>, text: &str) {
         let status = status.into();
         let category = Category::for_status(status);
-        if category == Category::Calls && !self.debug_enabled(category) {
+        let always = matches!(status, Status::Error | Status::Fatal);
+        if !always && !self.debug_enabled(category) {
             return;
         }
         match &self.sink {

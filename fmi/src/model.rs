@@ -56,12 +56,17 @@ pub enum Access {
 }
 
 /// What the FMI layer needs to know of one variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Variable {
     /// The variable's name in the model description.
     pub name: &'static str,
     /// When it may be set.
     pub access: Access,
+    /// The smallest value it may be set to (`min` of the model description;
+    /// `-inf` when it declares none). The layer refuses a value below it.
+    pub min: f64,
+    /// The largest value it may be set to (`max`; `+inf` when none).
+    pub max: f64,
 }
 
 /// Why a communication step was not made.

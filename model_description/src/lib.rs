@@ -9,6 +9,7 @@
 //! The structs hold the parts of the FMI 2.0 schema (FMI 2.0.4 §2.2) that the
 //! workspace uses; start values are kept exactly as written in the XML.
 
+pub mod checks;
 pub mod table;
 
 use serde::Deserialize;
@@ -223,6 +224,12 @@ pub struct TypeElement {
     /// The nominal value, if given.
     #[serde(rename = "@nominal")]
     pub nominal: Option<String>,
+    /// The smallest value the variable may take (`min`), as written.
+    #[serde(rename = "@min")]
+    pub min: Option<String>,
+    /// The largest value the variable may take (`max`), as written.
+    #[serde(rename = "@max")]
+    pub max: Option<String>,
 }
 
 /// The `<ModelStructure>` element.

@@ -35,6 +35,22 @@ fn kind_and_access(v: &ScalarVariable) -> Result<(&'static str, &'static str), S
     Ok((kind, access))
 }
 
+/// A Rust identifier for a variable name: `der(x)` becomes `der_x`.
+pub fn ident(name: &str) -> String {
+    name.replace('(', "_").replace(')', "")
+}
+
+/// `x` as a Rust `f64` expression (the infinities as the constants).
+fn rust_f64(x: f64) -> String {
+    if x == f64::INFINITY {
+        "f64::INFINITY".to_string()
+    } else if x == f64::NEG_INFINITY {
+        "f64::NEG_INFINITY".to_string()
+    } else {
+        format!("{x:?}")
+    }
+}
+
 /// The Rust source of the variable table of `md`.
 pub fn generate(md: &ModelDescription) -> Result<String, String> {
     let f = |e: std::fmt::Error| e.to_string();
@@ -61,19 +77,25 @@ pub fn generate(md: &ModelDescription) -> Result<String, String> {
     let mut arms = String::new();
     for v in md.variables() {
         let (kind, access) = kind_and_access(v)?;
+        let (min, max) = v
+            .range()?
+            .map_or((f64::NEG_INFINITY, f64::INFINITY), |r| (r.min, r.max));
         writeln!(
             out,
             "    /// `{}` ({}, {kind}).\n    pub const {}: u32 = {};",
             v.name,
             v.causality(),
-            v.name,
+            ident(&v.name),
             v.value_reference
         )
         .map_err(f)?;
         writeln!(
             arms,
-            "        (VarType::{kind}, {}) => Some(Variable {{ name: {:?}, access: Access::{access} }}),",
-            v.value_reference, v.name
+            "        (VarType::{kind}, {}) => Some(Variable {{ name: {:?}, access: Access::{access}, min: {}, max: {} }}),",
+            v.value_reference,
+            v.name,
+            rust_f64(min),
+            rust_f64(max)
         )
         .map_err(f)?;
     }
@@ -100,6 +122,7 @@ pub fn write_for_build_script() -> Result<(), String> {
     println!("cargo:rerun-if-changed={}", path.display());
     println!("cargo:rerun-if-changed=build.rs");
     let md = ModelDescription::read(path)?;
+    crate::checks::check_all(&md).map_err(|e| format!("{}: {e}", path.display()))?;
     if md.model_identifier() != std::env::var("CARGO_PKG_NAME").ok().as_deref() {
         return Err(format!(
             "modelIdentifier {:?} must equal the crate name",

@@ -40,61 +40,61 @@
   <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.02"/>
   <ModelVariables>
     <ScalarVariable name="pressure_depth" valueReference="1" description="Pressure sensor: depth of the sensor point (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e7" max="1e7"/>
     </ScalarVariable>
     <ScalarVariable name="gyro_x" valueReference="2" description="Gyro: body rate about x (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="gyro_y" valueReference="3" description="Gyro: body rate about y (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="gyro_z" valueReference="4" description="Gyro: body rate about z (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="accel_x" valueReference="5" description="Accelerometer: specific force along body x at the IMU point (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" start="0.0" min="-1e4" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="accel_y" valueReference="6" description="Accelerometer: specific force along body y at the IMU point (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" start="0.0" min="-1e4" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="accel_z" valueReference="7" description="Accelerometer: specific force along body z at the IMU point (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" start="0.0" min="-1e4" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="compass_heading" valueReference="8" description="Compass heading (sensor FMU output), any angle" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" start="0.0" min="-1e6" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="dvl_u" valueReference="9" description="DVL: body x velocity over ground of the DVL point (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="dvl_v" valueReference="10" description="DVL: body y velocity over ground of the DVL point (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="dvl_w" valueReference="11" description="DVL: body z velocity over ground of the DVL point (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="usbl_n" valueReference="12" description="USBL: North position of the transponder (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e7" max="1e7"/>
     </ScalarVariable>
     <ScalarVariable name="usbl_e" valueReference="13" description="USBL: East position of the transponder (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e7" max="1e7"/>
     </ScalarVariable>
     <ScalarVariable name="usbl_d" valueReference="14" description="USBL: Down position of the transponder (sensor FMU output)" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e7" max="1e7"/>
     </ScalarVariable>
     <ScalarVariable name="pressure_count" valueReference="21" description="Samples taken so far by the pressure sensor (a change marks a new sample)" causality="input" variability="discrete">
-      <Integer start="0"/>
+      <Integer start="0" min="0" max="2147483647"/>
     </ScalarVariable>
     <ScalarVariable name="imu_count" valueReference="22" description="Samples taken so far by the imu sensor (a change marks a new sample)" causality="input" variability="discrete">
-      <Integer start="0"/>
+      <Integer start="0" min="0" max="2147483647"/>
     </ScalarVariable>
     <ScalarVariable name="compass_count" valueReference="23" description="Samples taken so far by the compass sensor (a change marks a new sample)" causality="input" variability="discrete">
-      <Integer start="0"/>
+      <Integer start="0" min="0" max="2147483647"/>
     </ScalarVariable>
     <ScalarVariable name="dvl_count" valueReference="24" description="Samples taken so far by the dvl sensor (a change marks a new sample)" causality="input" variability="discrete">
-      <Integer start="0"/>
+      <Integer start="0" min="0" max="2147483647"/>
     </ScalarVariable>
     <ScalarVariable name="usbl_count" valueReference="25" description="Samples taken so far by the usbl sensor (a change marks a new sample)" causality="input" variability="discrete">
-      <Integer start="0"/>
+      <Integer start="0" min="0" max="2147483647"/>
     </ScalarVariable>
     <ScalarVariable name="x" valueReference="101" description="Estimated North position of the CO" causality="output" variability="continuous">
       <Real unit="m"/>
@@ -181,19 +181,19 @@
       <Real unit="m/s2" start="9.81"/>
     </ScalarVariable>
     <ScalarVariable name="tau_tilt" valueReference="221" description="Time constant of the accelerometer roll/pitch correction" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="s" start="5.0"/>
+      <Real unit="s" start="5.0" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="tau_heading" valueReference="222" description="Time constant of the compass heading correction" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="s" start="5.0"/>
+      <Real unit="s" start="5.0" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="tau_bias" valueReference="223" description="Gyro-bias integrator time constant (critically damped at 4 tau); 0 switches bias estimation off" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="s" start="20.0"/>
+      <Real unit="s" start="20.0" min="0" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="usbl_gain" valueReference="224" description="Fraction of each USBL innovation applied to x, y (0: pure DVL dead reckoning)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1" start="0.1"/>
+      <Real unit="1" start="0.1" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="depth_gain" valueReference="225" description="Fraction of each pressure-depth innovation applied to z" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1" start="1.0"/>
+      <Real unit="1" start="1.0" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="x0" valueReference="241" description="Launch pose: x at the start, used where a sensor has no sample at initialization (or init_from_sensors = 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.0"/>
@@ -214,10 +214,10 @@
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="accel_compensation" valueReference="301" description="1: subtract omega x v + omega x (omega x r_imu) from the accelerometer before reading the tilt; 0: read the raw accelerometer" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="1"/>
+      <Integer start="1" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="init_from_sensors" valueReference="302" description="1: at initialization take roll/pitch, heading, velocity, depth and x, y from the samples already taken; 0: start at the launch pose" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="1"/>
+      <Integer start="1" min="0" max="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -62,58 +62,58 @@
   <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.02"/>
   <ModelVariables>
     <ScalarVariable name="x" valueReference="1" description="Truth (plant output): North position of CO" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e7" max="1e7"/>
     </ScalarVariable>
     <ScalarVariable name="y" valueReference="2" description="Truth (plant output): East position of CO" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e7" max="1e7"/>
     </ScalarVariable>
     <ScalarVariable name="z" valueReference="3" description="Truth (plant output): Down position (depth) of CO" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e7" max="1e7"/>
     </ScalarVariable>
     <ScalarVariable name="phi" valueReference="4" description="Truth (plant output): Roll angle (zyx Euler)" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" start="0.0" min="-1e6" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="theta" valueReference="5" description="Truth (plant output): Pitch angle (zyx Euler)" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" start="0.0" min="-1e6" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="psi" valueReference="6" description="Truth (plant output): Yaw angle (zyx Euler)" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" start="0.0" min="-1e6" max="1e6"/>
     </ScalarVariable>
     <ScalarVariable name="u" valueReference="7" description="Truth (plant output): Surge velocity of CO over ground, body x" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="v" valueReference="8" description="Truth (plant output): Sway velocity of CO over ground, body y" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="w" valueReference="9" description="Truth (plant output): Heave velocity of CO over ground, body z" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="p" valueReference="10" description="Truth (plant output): Roll rate, body x" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="q" valueReference="11" description="Truth (plant output): Pitch rate, body y" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="r" valueReference="12" description="Truth (plant output): Yaw rate, body z" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="u_dot" valueReference="13" description="Truth (plant output): du/dt (body component derivative, as the plant's equations of motion give it)" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" start="0.0" min="-1e4" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="v_dot" valueReference="14" description="Truth (plant output): dv/dt" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" start="0.0" min="-1e4" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="w_dot" valueReference="15" description="Truth (plant output): dw/dt" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" start="0.0" min="-1e4" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="p_dot" valueReference="16" description="Truth (plant output): dp/dt" causality="input" variability="continuous">
-      <Real unit="rad/s2" start="0.0"/>
+      <Real unit="rad/s2" start="0.0" min="-1e4" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="q_dot" valueReference="17" description="Truth (plant output): dq/dt" causality="input" variability="continuous">
-      <Real unit="rad/s2" start="0.0"/>
+      <Real unit="rad/s2" start="0.0" min="-1e4" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="r_dot" valueReference="18" description="Truth (plant output): dr/dt" causality="input" variability="continuous">
-      <Real unit="rad/s2" start="0.0"/>
+      <Real unit="rad/s2" start="0.0" min="-1e4" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="pressure_depth" valueReference="101" description="Pressure sensor: depth of its mounting point, clamped to [0, pressure_range]; held between samples" causality="output" variability="discrete">
       <Real unit="m"/>

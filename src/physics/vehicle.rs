@@ -93,7 +93,25 @@ pub enum StepError {
         /// Time into the step at which it happened \[s\].
         after: f64,
     },
+    /// The state left the domain the model is valid for: component `index`
+    /// of the state vector reached `value`, beyond [`STATE_BOUND`].
+    OutOfDomain {
+        /// Index in the state vector.
+        index: usize,
+        /// Its value at the end of the step.
+        value: f64,
+    },
 }
+
+/// The largest magnitude a state component may reach (m, m/s, rad/s, N; the
+/// quaternion is unit). With every parameter and input within its declared
+/// range (at most 1e5 in magnitude) and the state within this bound, every
+/// term of the right-hand side and every output stays far below the largest
+/// `f64` (the worst product, a quadratic term times a coefficient, is about
+/// 1e65), so a step that ends inside the bound leaves only finite outputs
+/// and derivatives behind. No real vehicle comes near it: it only ends an
+/// integration that has gone unstable.
+pub const STATE_BOUND: f64 = 1e30;
 
 /// Re-normalizes the quaternion part of a state to unit length.
 fn normalize_quaternion(x: &mut StateVector) {

@@ -18,6 +18,7 @@ repo/python is put on sys.path so ``from amc_rov import reference_model`` works.
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 from pathlib import Path
 from typing import Callable, Iterator, Mapping, Sequence
@@ -50,6 +51,24 @@ def _fmpy_log_proxy_armed():
     rearm()
     yield
     rearm()
+
+
+def require_platform(names: set[str], path: str, label: str) -> None:
+    """The one skip rule of every platform assertion: a binary of a cross platform
+    (Windows x86-64, Linux aarch64) missing from an FMU skips the test, with the command
+    that installs the toolchains, on a machine without them; with CROSS_REQUIRED=1 (CI,
+    .ci/run) it fails. The native linux64 / x86_64-linux binary is always required."""
+    if path in names:
+        return
+    if os.environ.get("CROSS_REQUIRED") == "1":
+        pytest.fail(f"{label} lacks {path} (CROSS_REQUIRED=1)")
+    pytest.skip(f"{label} was built without {path}: bash tools/cross/toolchain.sh install")
+
+
+@pytest.fixture(scope="session")
+def platform_rule() -> Callable[[set[str], str, str], None]:
+    """``require_platform`` as a fixture, for the test modules."""
+    return require_platform
 
 
 @pytest.fixture(scope="session")

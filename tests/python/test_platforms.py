@@ -14,7 +14,6 @@ without their toolchains, unless CROSS_REQUIRED=1 (CI).
 
 from __future__ import annotations
 
-import os
 import struct
 import subprocess
 import sys
@@ -25,7 +24,11 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 DIST = REPO / "dist"
-FMUS = {"amc_rov_iv": DIST / "amc_rov_iv.fmu", "amc_rov_pid": DIST / "amc_rov_pid.fmu"}
+# Every FMU `make` builds; the closed-loop SSP packs the first two.
+FMUS = {m: DIST / f"{m}.fmu" for m in ("amc_rov_iv", "amc_rov_pid", "amc_rov_sensors", "amc_rov_nav", "amc_rov_tether")}
+SSP_FMUS = ("amc_rov_iv", "amc_rov_pid")
+# The FMUs `make` also builds as FMI 3.0.
+FMI3_FMUS = ("amc_rov_iv", "amc_rov_pid", "amc_rov_sensors", "amc_rov_nav")
 EM_X86_64, EM_AARCH64 = 62, 183
 IMAGE_FILE_MACHINE_AMD64 = 0x8664
 
@@ -45,14 +48,7 @@ def pe_machine(data: bytes) -> int:
     return struct.unpack_from("<H", data, pe + 4)[0]
 
 
-def require(names: set[str], path: str, fmu: str) -> None:
-    if path not in names:
-        if os.environ.get("CROSS_REQUIRED") == "1":
-            pytest.fail(f"{fmu} lacks {path} (CROSS_REQUIRED=1)")
-        pytest.skip(f"{fmu} was built without {path}: bash tools/cross/toolchain.sh install")
-
-
-def check_binaries(zf: zipfile.ZipFile, model: str, label: str) -> None:
+def check_binaries(zf: zipfile.ZipFile, model: str, label: str, require) -> None:
     names = set(zf.namelist())
     linux = f"binaries/linux64/{model}.so"
     assert linux in names, f"{label}: {sorted(names)}"
@@ -67,8 +63,9 @@ def check_binaries(zf: zipfile.ZipFile, model: str, label: str) -> None:
     assert binaries == sorted([linux, win, arm]), binaries
 
 
-@pytest.mark.parametrize("model", sorted(FMUS))
-def test_each_fmi3_fmu_carries_three_platform_tuples(model: str) -> None:
+@pytest.mark.parametrize("model", FMI3_FMUS)
+def test_each_fmi3_fmu_carries_three_platform_tuples(model: str, platform_rule) -> None:
+    require = platform_rule
     path = DIST / f"{model}_fmi3.fmu"
     with zipfile.ZipFile(path) as zf:
         names = set(zf.namelist())
@@ -86,9 +83,9 @@ def test_each_fmi3_fmu_carries_three_platform_tuples(model: str) -> None:
 
 
 @pytest.mark.parametrize("model", sorted(FMUS))
-def test_each_fmu_carries_three_platforms(model: str) -> None:
+def test_each_fmu_carries_three_platforms(model: str, platform_rule) -> None:
     with zipfile.ZipFile(FMUS[model]) as zf:
-        check_binaries(zf, model, FMUS[model].name)
+        check_binaries(zf, model, FMUS[model].name, platform_rule)
     from fmpy import supported_platforms
 
     platforms = supported_platforms(str(FMUS[model]))
@@ -96,14 +93,14 @@ def test_each_fmu_carries_three_platforms(model: str) -> None:
     assert "win64" in platforms
 
 
-def test_the_ssp_packages_the_multi_platform_fmus(tmp_path: Path) -> None:
+def test_the_ssp_packages_the_multi_platform_fmus(tmp_path: Path, platform_rule) -> None:
     with zipfile.ZipFile(DIST / "rov_closed_loop.ssp") as ssp:
-        for model in sorted(FMUS):
+        for model in SSP_FMUS:
             inner = tmp_path / f"{model}.fmu"
             inner.write_bytes(ssp.read(f"resources/{model}.fmu"))
             assert inner.read_bytes() == FMUS[model].read_bytes(), "the dist FMU itself"
             with zipfile.ZipFile(inner) as zf:
-                check_binaries(zf, model, f"rov_closed_loop.ssp:{model}.fmu")
+                check_binaries(zf, model, f"rov_closed_loop.ssp:{model}.fmu", platform_rule)
 
 
 # fmpy as it runs on aarch64 Linux: the path its FMI 2.0 loader opens.
@@ -135,7 +132,7 @@ def fmpy_on_aarch64(fmu: Path) -> tuple[str, str]:
     return out[0], out[-1]
 
 
-def test_fmpy_on_aarch64_looks_in_linux64(tmp_path: Path) -> None:
+def test_fmpy_on_aarch64_looks_in_linux64(tmp_path: Path, platform_rule) -> None:
     platforms, message = fmpy_on_aarch64(FMUS["amc_rov_iv"])
     # FMI 2.0: "linux64" on every 64-bit Linux; FMI 3.0: the tuple.
     assert platforms == "linux64 aarch64-linux"
@@ -146,10 +143,7 @@ def test_fmpy_on_aarch64_looks_in_linux64(tmp_path: Path) -> None:
     assert message.endswith("binaries/linux64/amc_rov_iv.so"), message
 
     arm = REPO / "target" / "ship" / "aarch64-linux" / "libamc_rov_iv.so"
-    if not arm.is_file():
-        if os.environ.get("CROSS_REQUIRED") == "1":
-            pytest.fail(f"{arm} missing (CROSS_REQUIRED=1)")
-        pytest.skip(f"{arm} not built: bash tools/cross/toolchain.sh install")
+    platform_rule({str(arm)} if arm.is_file() else set(), str(arm), "the aarch64 build")
     compat = tmp_path / "amc_rov_iv.fmu"
     subprocess.run(
         ["cargo", "run", "--release", "--quiet", "-p", "xtask", "--", "package",

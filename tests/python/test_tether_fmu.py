@@ -51,11 +51,10 @@ def test_fmpy_validate_command_finds_no_problem(fmu):
     assert "No problems found." in result.stdout, result.stdout
 
 
-def test_the_archive_carries_three_platforms_and_no_resources(fmu):
+def test_the_archive_carries_no_resources(fmu):
+    # Its platforms are checked with every FMU's in test_platforms.py.
     names = zipfile.ZipFile(fmu).namelist()
-    for lib in ("binaries/linux64/amc_rov_tether.so", "binaries/win64/amc_rov_tether.dll",
-                "binaries/aarch64-linux/amc_rov_tether.so"):
-        assert lib in names, names
+    assert "binaries/linux64/amc_rov_tether.so" in names, names
     assert not any(n.startswith("resources/") for n in names), names
 
 

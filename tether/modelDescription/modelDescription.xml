@@ -61,49 +61,49 @@
   <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.02"/>
   <ModelVariables>
     <ScalarVariable name="att_n" valueReference="1" description="North position of the vehicle end (the plant's attachment-point output att_n), NED" causality="input" variability="continuous">
-      <Real unit="m" start="12.0"/>
+      <Real unit="m" start="12.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="att_e" valueReference="2" description="East position of the vehicle end (the plant's attachment-point output att_e), NED" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="att_d" valueReference="3" description="Down position of the vehicle end (the plant's attachment-point output att_d), NED" causality="input" variability="continuous">
-      <Real unit="m" start="8.0"/>
+      <Real unit="m" start="8.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="att_vn" valueReference="4" description="North velocity of the vehicle end (plant output att_vn), NED" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="att_ve" valueReference="5" description="East velocity of the vehicle end (plant output att_ve), NED" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="att_vd" valueReference="6" description="Down velocity of the vehicle end (plant output att_vd), NED" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="top_n" valueReference="7" description="North position of the top end (vessel, TMS or a fixed point; a fixed point at its start value by default), NED" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="top_e" valueReference="8" description="East position of the top end (vessel, TMS or a fixed point; a fixed point at its start value by default), NED" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="top_d" valueReference="9" description="Down position of the top end (vessel, TMS or a fixed point; a fixed point at its start value by default), NED" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" start="0.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="top_vn" valueReference="10" description="North velocity of the top end, NED (0: a fixed point)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="top_ve" valueReference="11" description="East velocity of the top end, NED (0: a fixed point)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="top_vd" valueReference="12" description="Down velocity of the top end, NED (0: a fixed point)" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-100" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="current_n" valueReference="13" description="North component of the uniform current (same name as the plant's input), NED" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-20" max="20"/>
     </ScalarVariable>
     <ScalarVariable name="current_e" valueReference="14" description="East component of the uniform current (same name as the plant's input), NED" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-20" max="20"/>
     </ScalarVariable>
     <ScalarVariable name="current_d" valueReference="15" description="Down component of the uniform current (same name as the plant's input), NED" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" start="0.0" min="-20" max="20"/>
     </ScalarVariable>
     <ScalarVariable name="F_ext_n" valueReference="101" description="North component of the force the tether exerts ON the vehicle at its end (connect to the plant's input F_ext_n): end segment tension + the wet weight and drag lumped at the end node" causality="output" variability="continuous">
       <Real unit="N"/>
@@ -640,10 +640,10 @@
       <Real unit="Pa.s/m" start="300000.0"/>
     </ScalarVariable>
     <ScalarVariable name="segments" valueReference="301" description="Number of segments N (1..50); nodes 0..N" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="20"/>
+      <Integer start="20" min="1" max="50"/>
     </ScalarVariable>
     <ScalarVariable name="seabed_contact" valueReference="302" description="Seabed contact: 0 = off (default), 1 = on" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="0"/>
+      <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

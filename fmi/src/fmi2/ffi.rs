@@ -41,10 +41,14 @@ unsafe fn entry<M: Model>(
     };
     let result = catch_unwind(AssertUnwindSafe(|| {
         inst.trace(call, args);
-        match inst.check_state(call) {
+        let status = match inst.check_state(call) {
             Ok(()) => body(inst),
             Err(status) => status,
+        };
+        if status == fmi2Error {
+            inst.errored(call);
         }
+        status
     }));
     match result {
         Ok(status) => status,
@@ -1046,6 +1050,7 @@ pub unsafe fn fmi2CompletedIntegratorStep<M: Model>(
             (Some(event), Some(terminate)) => {
                 *event = FMI2_FALSE;
                 *terminate = FMI2_FALSE;
+                inst.completed_integrator_step();
                 fmi2OK
             }
             (None, _) => inst.refuse(call, "enterEventMode is NULL"),

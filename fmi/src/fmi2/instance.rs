@@ -12,7 +12,7 @@
 //!   state, from which `fmi2SetFMUstate` (to a state saved earlier) or
 //!   `fmi2Reset` recover.
 
-use crate::core::{Checked, Core};
+use crate::core::{Checked, Core, TimeHistory, ERROR_STATE_NOTE};
 use crate::fmi2::machine::{Call, Interface, MachineState};
 use crate::fmi2::types::{
     fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2EventInfo, fmi2Status, FMI2_FALSE, FMI2_TRUE,
@@ -120,10 +120,16 @@ impl<M: Model> Instance<M> {
     /// Marks the instance as failed after a caught panic or failed computation.
     pub fn fail(&mut self, call: Call, why: &str) -> fmi2Status {
         self.state = MachineState::Error;
-        self.refuse(
-            call,
-            &format!("{why}; the instance is now in state Error: restore a saved FMU state or call fmi2Reset"),
-        )
+        self.refuse(call, &format!("{why}; {ERROR_STATE_NOTE}"))
+    }
+
+    /// After a call returned `fmi2Error`: the instance enters state `Error`
+    /// (FMI 2.0.4 §2.1.3), saying so once.
+    pub fn errored(&mut self, call: Call) {
+        if self.state != MachineState::Error {
+            self.state = MachineState::Error;
+            self.log(call, fmi2Error, ERROR_STATE_NOTE);
+        }
     }
 
     fn finish(&self, call: Call, warnings: &[String]) -> fmi2Status {
@@ -187,6 +193,7 @@ impl<M: Model> Instance<M> {
                     Interface::CoSimulation => MachineState::StepComplete,
                     Interface::ModelExchange => MachineState::EventMode,
                 };
+                self.core.times.initialized(self.core.model.time());
                 self.finish(Call::ExitInitializationMode, &warnings)
             }
             Err(why) => self.refuse(Call::ExitInitializationMode, &why),
@@ -203,6 +210,7 @@ impl<M: Model> Instance<M> {
     /// Saved FMU states stay valid.
     pub fn reset(&mut self) -> fmi2Status {
         self.core.model = Self::fresh_model(self.interface);
+        self.core.times = TimeHistory::default();
         self.stop_time = None;
         self.state = MachineState::Instantiated;
         fmi2OK
@@ -242,13 +250,21 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2GetReal`.
     pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> fmi2Status {
-        let result = self.core.read(
-            Call::GetReal.name(),
-            crate::model::VarType::Real,
-            vrs,
-            values,
-            M::get_real,
-        );
+        let result = self
+            .core
+            .read(
+                Call::GetReal.name(),
+                crate::model::VarType::Real,
+                vrs,
+                values,
+                M::get_real,
+            )
+            .and_then(|()| {
+                self.core.finite_out(Call::GetReal.name(), values, |i| {
+                    vrs.get(i)
+                        .map_or_else(String::new, |&vr| Core::<M, MachineState>::real_name(vr))
+                })
+            });
         status(result, |()| fmi2OK)
     }
 
@@ -479,13 +495,26 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// `fmi2SetTime`.
+    /// `fmi2SetTime`: a finite time not before the start time, the last
+    /// event or the last completed integrator step (FMI 2.0.4 §3.2.2: "it is
+    /// not allowed to go back in time over the previous
+    /// fmi2CompletedIntegratorStep or the previous fmi2EnterEventMode").
     pub fn set_time(&mut self, t: f64) -> fmi2Status {
+        let call = Call::SetTime;
         if !t.is_finite() {
-            return self.refuse(Call::SetTime, &format!("time = {t} is not a finite number"));
+            return self.refuse(call, &format!("time = {t} is not a finite number"));
+        }
+        if let Some(why) = self.core.times.refusal(t, 1, call.name()) {
+            return self.refuse(call, &why);
         }
         self.core.model.set_time(t);
         fmi2OK
+    }
+
+    /// `fmi2CompletedIntegratorStep`: records the time of the step (the
+    /// earliest time `fmi2SetTime` may go back to from now on).
+    pub fn completed_integrator_step(&mut self) {
+        self.core.times.completed(self.core.model.time());
     }
 
     /// `fmi2SetContinuousStates`: all values are checked first (count,
@@ -515,7 +544,10 @@ impl<M: Model> Instance<M> {
             return status;
         }
         match self.core.model.get_continuous_states(x) {
-            Ok(()) => fmi2OK,
+            Ok(()) => status(
+                self.core.finite_out(call.name(), x, |i| format!("x[{i}]")),
+                |()| fmi2OK,
+            ),
             Err(why) => self.refuse(call, &why),
         }
     }
@@ -527,7 +559,11 @@ impl<M: Model> Instance<M> {
             return status;
         }
         match self.core.model.get_derivatives(dx) {
-            Ok(()) => fmi2OK,
+            Ok(()) => status(
+                self.core
+                    .finite_out(call.name(), dx, |i| format!("derivatives[{i}]")),
+                |()| fmi2OK,
+            ),
             Err(why) => self.refuse(call, &why),
         }
     }
@@ -558,6 +594,7 @@ impl<M: Model> Instance<M> {
     /// `fmi2EnterEventMode`.
     pub fn enter_event_mode(&mut self) -> fmi2Status {
         self.state = MachineState::EventMode;
+        self.core.times.event(self.core.model.time());
         fmi2OK
     }
 

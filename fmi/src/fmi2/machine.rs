@@ -301,7 +301,9 @@ impl Call {
             Call::EnterEventMode => EVENT | CONTINUOUS,
             Call::NewDiscreteStates | Call::EnterContinuousTimeMode => EVENT,
             Call::CompletedIntegratorStep | Call::SetContinuousStates => CONTINUOUS,
-            Call::SetTime => EVENT | CONTINUOUS,
+            // Event Mode only for a pure discrete-time FMU (note 8 of the
+            // FMI 2.0.4 table); every Model Exchange model here has states.
+            Call::SetTime => CONTINUOUS,
             Call::GetEventIndicators | Call::GetContinuousStates | Call::GetDerivatives => {
                 ME_READABLE
             }

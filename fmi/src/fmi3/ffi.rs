@@ -44,10 +44,14 @@ unsafe fn entry<M: Model>(
     };
     let result = catch_unwind(AssertUnwindSafe(|| {
         inst.trace(call, args);
-        match inst.check_state(call) {
+        let status = match inst.check_state(call) {
             Ok(()) => body(inst),
             Err(status) => status,
+        };
+        if status == fmi3Error {
+            inst.errored(call);
         }
+        status
     }));
     match result {
         Ok(status) => status,
@@ -1342,6 +1346,7 @@ pub unsafe fn fmi3CompletedIntegratorStep<M: Model>(
             Ok((event, terminate)) => {
                 *event = FMI3_FALSE;
                 *terminate = FMI3_FALSE;
+                inst.completed_integrator_step();
                 fmi3OK
             }
             Err(status) => status,

@@ -6,10 +6,10 @@
 //! a failed computation puts the instance in mode `Error`, from which
 //! `fmi3SetFMUState` or `fmi3Reset` recover.
 
-use crate::core::{Checked, Core, Refused};
+use crate::core::{Checked, Core, Refused, TimeHistory, ERROR_STATE_NOTE};
 use crate::fmi3::machine::{Call, Interface, Machine, State};
 use crate::fmi3::types::fmi3Status;
-use crate::logger::Logger;
+use crate::logger::{Logger, Status};
 use crate::model::{Access, Model, StepFailure, VarType, Variable};
 use std::ffi::CString;
 use std::path::PathBuf;
@@ -170,10 +170,16 @@ impl<M: Model> Instance<M> {
     /// Marks the instance as failed after a caught panic or failed computation.
     pub fn fail(&mut self, call: Call, why: &str) -> fmi3Status {
         self.machine.mode = State::Error;
-        self.refuse(
-            call,
-            &format!("{why}; the instance is now in mode Error: restore a saved FMU state or call fmi3Reset"),
-        )
+        self.refuse(call, &format!("{why}; {ERROR_STATE_NOTE}"))
+    }
+
+    /// After a call returned `fmi3Error`: the instance enters state `Error`
+    /// (FMI 3.0 §2.2.3), saying so once.
+    pub fn errored(&mut self, call: Call) {
+        if self.machine.mode != State::Error {
+            self.machine.mode = State::Error;
+            self.core.log(call.name(), Status::Error, ERROR_STATE_NOTE);
+        }
     }
 
     fn finish(&self, call: Call, warnings: &[String]) -> fmi3Status {
@@ -238,6 +244,7 @@ impl<M: Model> Instance<M> {
                     Interface::ModelExchange => State::EventMode,
                     Interface::CoSimulation => State::StepMode,
                 };
+                self.core.times.initialized(self.core.model.time());
                 self.finish(Call::ExitInitializationMode, &warnings)
             }
             Err(why) => self.refuse(Call::ExitInitializationMode, &why),
@@ -248,6 +255,7 @@ impl<M: Model> Instance<M> {
     /// `eventModeUsed` is never accepted).
     pub fn enter_event_mode(&mut self) -> fmi3Status {
         self.machine.mode = State::EventMode;
+        self.core.times.event(self.core.model.time());
         fmi3OK
     }
 
@@ -261,6 +269,7 @@ impl<M: Model> Instance<M> {
     /// Saved FMU states stay valid.
     pub fn reset(&mut self) -> fmi3Status {
         self.core.model = Self::fresh_model(self.machine.interface);
+        self.core.times = TimeHistory::default();
         self.stop_time = None;
         self.machine.mode = State::Instantiated;
         fmi3OK
@@ -299,7 +308,13 @@ impl<M: Model> Instance<M> {
                 model.get_real(vr)
             };
         }
-        fmi3OK
+        let named = |i: usize| {
+            vrs.get(i)
+                .map_or_else(String::new, |&vr| Core::<M, Machine>::real_name(vr))
+        };
+        status(self.core.finite_out(call.name(), values, named), |()| {
+            fmi3OK
+        })
     }
 
     /// `fmi3SetFloat64`: checked completely first (known, settable in this
@@ -433,13 +448,26 @@ impl<M: Model> Instance<M> {
 
     // ---- Model Exchange ----
 
-    /// `fmi3SetTime`.
+    /// `fmi3SetTime`: a finite time not before the start time, the last
+    /// event or the second-last completed integrator step (FMI 3.0 §3.2.1,
+    /// `fmi3SetTime`: "time must be larger or equal to startTime, the time at
+    /// the second last call to fmi3CompletedIntegratorStep, the time at the
+    /// last call to fmi3EnterEventMode").
     pub fn set_time(&mut self, t: f64) -> fmi3Status {
+        let call = Call::SetTime;
         if !t.is_finite() {
-            return self.refuse(Call::SetTime, &format!("time = {t} is not a finite number"));
+            return self.refuse(call, &format!("time = {t} is not a finite number"));
+        }
+        if let Some(why) = self.core.times.refusal(t, 2, call.name()) {
+            return self.refuse(call, &why);
         }
         self.core.model.set_time(t);
         fmi3OK
+    }
+
+    /// `fmi3CompletedIntegratorStep`: records the time of the step.
+    pub fn completed_integrator_step(&mut self) {
+        self.core.times.completed(self.core.model.time());
     }
 
     /// Refuses an `n` other than the number of continuous states.
@@ -482,7 +510,11 @@ impl<M: Model> Instance<M> {
             return status;
         }
         match self.core.model.get_continuous_states(x) {
-            Ok(()) => fmi3OK,
+            Ok(()) => status(
+                self.core
+                    .finite_out(Call::GetContinuousStates.name(), x, |i| format!("x[{i}]")),
+                |()| fmi3OK,
+            ),
             Err(why) => self.refuse(Call::GetContinuousStates, &why),
         }
     }
@@ -494,7 +526,11 @@ impl<M: Model> Instance<M> {
             return status;
         }
         match self.core.model.get_derivatives(dx) {
-            Ok(()) => fmi3OK,
+            Ok(()) => status(
+                self.core
+                    .finite_out(call.name(), dx, |i| format!("derivatives[{i}]")),
+                |()| fmi3OK,
+            ),
             Err(why) => self.refuse(call, &why),
         }
     }

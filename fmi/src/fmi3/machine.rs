@@ -394,7 +394,8 @@ impl Call {
             Call::EvaluateDiscreteStates => EVENT | STEP,
             Call::UpdateDiscreteStates | Call::EnterContinuousTimeMode => EVENT,
             Call::CompletedIntegratorStep | Call::SetContinuousStates => CONTINUOUS,
-            Call::SetTime => EVENT | CONTINUOUS,
+            // Continuous-Time Mode only (FMI 3.0 §3.2, the state table).
+            Call::SetTime => CONTINUOUS,
             Call::GetContinuousStateDerivatives
             | Call::GetEventIndicators
             | Call::GetContinuousStates

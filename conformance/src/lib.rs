@@ -1,0 +1,238 @@
+//! # One conformance suite for every FMU of the workspace
+//!
+//! The FMUs are found, not listed: every crate of the workspace with a
+//! `modelDescription/modelDescription.xml` is one ([`fmus`]). Each is loaded
+//! as an importer loads it — its shared library opened with `libloading`,
+//! every function resolved by its C name and called through a pointer of
+//! the C signature declared here, never through the crate's Rust API — in
+//! FMI 2.0 ([`fmi2`]) and FMI 3.0 ([`fmi3`]), for Co-Simulation and, where the
+//! model description offers it, Model Exchange. [`Importer`] is what both
+//! versions answer in common, so a case is written once and run on every
+//! FMU × interface × version.
+//!
+//! The libraries are those `cargo test` builds next to the test binary
+//! (`target/<profile>/`), or those in `FMU_LIB_DIR` (the stripped binaries an
+//! FMU ships, e.g. `target/ship/x86_64-windows`, run under Wine or qemu by
+//! `tools/cross/test.sh`).
+//!
+//! The only `unsafe` code is the calls into the loaded libraries (each with
+//! its `SAFETY` comment); everything else is checked Rust.
+
+pub mod fmi2;
+pub mod fmi3;
+
+use fmi_model_description::ModelDescription;
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+
+/// `OK` in both versions (the five statuses are numbered alike).
+pub const OK: i32 = 0;
+/// `Warning`.
+pub const WARNING: i32 = 1;
+/// `Discard`.
+pub const DISCARD: i32 = 2;
+/// `Error`.
+pub const ERROR: i32 = 3;
+/// `Fatal`.
+pub const FATAL: i32 = 4;
+
+/// The interface an instance is made for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    /// Co-Simulation: the FMU integrates.
+    CoSimulation,
+    /// Model Exchange: the importer integrates.
+    ModelExchange,
+}
+
+/// One FMU of the workspace: its model description and its library.
+#[derive(Debug)]
+pub struct Fmu {
+    /// The crate directory holding `modelDescription/modelDescription.xml`.
+    pub crate_dir: PathBuf,
+    /// The parsed model description.
+    pub md: ModelDescription,
+    /// The shared library to load.
+    pub library: PathBuf,
+}
+
+impl Fmu {
+    /// The `modelIdentifier`.
+    pub fn id(&self) -> &str {
+        self.md.model_identifier().unwrap_or("?")
+    }
+
+    /// The interfaces the model description offers.
+    pub fn interfaces(&self) -> Vec<Interface> {
+        let mut all = Vec::new();
+        if self.md.co_simulation.is_some() {
+            all.push(Interface::CoSimulation);
+        }
+        if self.md.model_exchange.is_some() {
+            all.push(Interface::ModelExchange);
+        }
+        all
+    }
+
+    /// The default experiment's step size (0.01 s when none is given).
+    pub fn step_size(&self) -> f64 {
+        self.md
+            .default_experiment
+            .as_ref()
+            .and_then(|e| e.step_size.as_deref())
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(0.01)
+    }
+
+    /// The number of continuous states (the Model Exchange derivatives).
+    pub fn continuous_states(&self) -> usize {
+        self.md
+            .structure()
+            .derivatives
+            .as_ref()
+            .map_or(0, |d| d.unknowns.len())
+    }
+
+    /// The value references of every Real variable the importer may read
+    /// (all of them: outputs, states, derivatives, parameters, inputs).
+    pub fn real_value_references(&self) -> Vec<u32> {
+        self.md
+            .variables()
+            .iter()
+            .filter(|v| v.real.is_some())
+            .map(|v| v.value_reference)
+            .collect()
+    }
+}
+
+/// The workspace's root (where its `Cargo.toml` is).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}
+
+/// Where the libraries are: `FMU_LIB_DIR`, else the profile directory of
+/// the running test binary (`target/<profile>/deps/<test>` → `target/<profile>`).
+pub fn library_dir() -> PathBuf {
+    if let Some(dir) = std::env::var_os("FMU_LIB_DIR") {
+        return PathBuf::from(dir);
+    }
+    std::env::current_exe()
+        .ok()
+        .and_then(|exe| exe.parent().and_then(Path::parent).map(Path::to_path_buf))
+        .unwrap_or_else(|| workspace_root().join("target").join("release"))
+}
+
+/// When `path` was last modified (the epoch if unknown).
+fn modified(path: &Path) -> std::time::SystemTime {
+    std::fs::metadata(path)
+        .and_then(|m| m.modified())
+        .unwrap_or(std::time::UNIX_EPOCH)
+}
+
+/// Every FMU of the workspace, in a fixed order (the root crate first, then
+/// the crate directories by name). `Err` says which model description or
+/// library is missing.
+pub fn fmus() -> Result<Vec<Fmu>, String> {
+    let root = workspace_root();
+    let mut dirs = vec![root.clone()];
+    let mut others: Vec<PathBuf> = std::fs::read_dir(&root)
+        .map_err(|e| format!("cannot list {}: {e}", root.display()))?
+        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .filter(|p| p.join("modelDescription/modelDescription.xml").is_file())
+        .collect();
+    others.sort();
+    dirs.extend(others);
+    let libs = library_dir();
+    dirs.into_iter()
+        .map(|crate_dir| {
+            let md = ModelDescription::read(&crate_dir.join("modelDescription/modelDescription.xml"))?;
+            let id = md
+                .model_identifier()
+                .ok_or_else(|| format!("{}: no modelIdentifier", crate_dir.display()))?;
+            let file = format!(
+                "{}{id}{}",
+                std::env::consts::DLL_PREFIX,
+                std::env::consts::DLL_SUFFIX
+            );
+            // `cargo test` links each FMU's cdylib into deps/ with its tests;
+            // `cargo build` (and `make fmu`) into the profile directory.
+            let library = [libs.join("deps").join(&file), libs.join(&file)]
+                .into_iter()
+                .filter(|p| p.is_file())
+                .max_by_key(|p| modified(p))
+                .ok_or_else(|| {
+                    format!(
+                        "{} is missing: build every FMU first (`cargo test --workspace`, `cargo build --workspace`, or `make fmu`)",
+                        libs.join(&file).display()
+                    )
+                })?;
+            let xml = crate_dir.join("modelDescription/modelDescription.xml");
+            if modified(&library) < modified(&xml) {
+                return Err(format!(
+                    "{} is older than {}: rebuild the FMUs (`cargo build --release --workspace`)",
+                    library.display(),
+                    xml.display()
+                ));
+            }
+            Ok(Fmu {
+                crate_dir,
+                md,
+                library,
+            })
+        })
+        .collect()
+}
+
+/// The messages an instance logged: `(status, category, message)`.
+pub type Log = RefCell<Vec<(i32, String, String)>>;
+
+/// What an instance of either FMI version answers, as the suite uses it.
+/// Each method makes the one call it is named for and returns its status.
+pub trait Importer {
+    /// The FMI version, `"2.0"` or `"3.0"`, for reports.
+    fn version(&self) -> &'static str;
+    /// Whether the instance exists (instantiation did not return NULL).
+    fn is_live(&self) -> bool;
+    /// `SetupExperiment` (FMI 2.0; part of `EnterInitializationMode` in 3.0)
+    /// and `EnterInitializationMode` at t = 0 (no stop time); the worse status.
+    fn enter_initialization(&self) -> i32;
+    /// `ExitInitializationMode`; Model Exchange then leaves the initial Event
+    /// Mode (`NewDiscreteStates` / `UpdateDiscreteStates`) and enters
+    /// Continuous-Time Mode: the worst status of those calls.
+    fn exit_initialization(&self) -> i32;
+    /// `SetReal` / `SetFloat64` of one variable.
+    fn set_real(&self, vr: u32, value: f64) -> i32;
+    /// `SetInteger` / `SetInt32` of one variable.
+    fn set_integer(&self, vr: u32, value: i32) -> i32;
+    /// `GetReal` / `GetFloat64` of the variables `vrs`, with the values.
+    fn get_reals(&self, vrs: &[u32]) -> (i32, Vec<f64>);
+    /// Co-Simulation: `DoStep` from `t` by `h`.
+    fn do_step(&self, t: f64, h: f64) -> i32;
+    /// Model Exchange: `EnterEventMode`.
+    fn enter_event_mode(&self) -> i32;
+    /// Model Exchange: the event update and `EnterContinuousTimeMode`.
+    fn leave_event_mode(&self) -> i32;
+    /// Model Exchange: `SetTime`.
+    fn set_time(&self, t: f64) -> i32;
+    /// Model Exchange: `CompletedIntegratorStep`.
+    fn completed_integrator_step(&self) -> i32;
+    /// Model Exchange: `GetDerivatives` / `GetContinuousStateDerivatives`.
+    fn derivatives(&self, n: usize) -> (i32, Vec<f64>);
+    /// Model Exchange: `GetContinuousStates`.
+    fn continuous_states(&self, n: usize) -> (i32, Vec<f64>);
+    /// Model Exchange: `SetContinuousStates`.
+    fn set_continuous_states(&self, x: &[f64]) -> i32;
+    /// `Reset`.
+    fn reset(&self) -> i32;
+    /// The messages logged so far.
+    fn log(&self) -> &Log;
+}
+
+/// Whether any message logged with `status` contains `text`.
+pub fn logged(log: &Log, status: i32, text: &str) -> bool {
+    log.borrow()
+        .iter()
+        .any(|(s, _, m)| *s == status && m.contains(text))
+}
