@@ -33,9 +33,11 @@ def inputs():
 def outputs():
     rows = []
     for k, (n, name) in enumerate(AXES):
-        rows.append((f"F_ext_{n}", 101 + k, f"{name} component of the force the tether exerts ON the vehicle at its end (connect to the plant's input F_ext_{n}): end segment tension + the wet weight and drag lumped at the end node", "N"))
+        rows.append((f"F_ext_{n}", 101 + k, f"{name} component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_{n}): by force_output, the instantaneous end force (F_end_{n}), its mean over the last step, or (default) the mean over the next step predicted by linear extrapolation of the end force", "N"))
     for k, (n, name) in enumerate(AXES):
         rows.append((f"F_top_{n}", 104 + k, f"{name} component of the force the tether exerts on the top end (vessel / TMS)", "N"))
+    for k, (n, name) in enumerate(AXES):
+        rows.append((f"F_end_{n}", 111 + k, f"{name} component of the force the tether exerts ON the vehicle at the communication point (instantaneous): end segment tension + the wet weight and drag lumped at the end node", "N"))
     rows.append(("tension_top", 107, "Tension of the top end segment", "N"))
     rows.append(("tension_vehicle", 108, "Tension of the vehicle end segment", "N"))
     rows.append(("payout_length", 109, "Deployed (unstretched) tether length: the parameter length (fixed in this version: no winch)", "m"))
@@ -66,6 +68,8 @@ REAL_PARAMETERS = [
 INTEGER_PARAMETERS = [
     ("segments", 301, f"Number of segments N (1..{MAX_SEGMENTS}); nodes 0..N", 20),
     ("seabed_contact", 302, "Seabed contact: 0 = off (default), 1 = on", 0),
+    ("coupling", 303, "End paths over a communication step: 0 = from the given position at the given constant velocity (before issue 22); continuous (C1 across communication points: the cubic from where the end node is to the prediction from the input history): 1 = quadratic extrapolation (acceleration from the last two velocities), 2 = cubic extrapolation (the cubic through the last two positions and velocities; default)", 2),
+    ("force_output", 304, "Force in F_ext: 0 = instantaneous at the communication point (F_end), 1 = mean over the last step, 2 = mean over the next step predicted by linear extrapolation of the end force (default: the plant holds F_ext over that step)", 2),
 ]
 UNITS = ["m", "m/s", "N", "N.s", "kg/m", "kg/m3", "m/s2", "Pa/m", "Pa.s/m"]
 BASE = {
@@ -116,6 +120,7 @@ def main():
         var(name, vr, desc, "input", "continuous", f'<Real unit="{unit}" start="{start!r}"/>')
     for name, vr, desc, unit in outputs():
         output_indices.append(var(name, vr, desc, "output", "continuous", f'<Real unit="{unit}"/>'))
+    output_indices.append(var("reshapes", 121, "Re-shapes so far: an end given more than 0.1 segment lengths from where the line's end node is (a jump, not a motion) re-shapes the line between the new ends as at initialization", "output", "discrete", "<Integer/>"))
     output_indices.append(var("substeps", 120, "Substeps of the last communication step (the stability limit of the explicit integrator)", "output", "discrete", "<Integer/>"))
     for name, vr, desc, unit, start in REAL_PARAMETERS:
         body = f'<Real unit="{unit}" start="{start!r}"/>' if unit != "1" else f'<Real start="{start!r}"/>'

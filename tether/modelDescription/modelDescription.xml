@@ -105,13 +105,13 @@
     <ScalarVariable name="current_d" valueReference="15" description="Down component of the uniform current (same name as the plant's input), NED" causality="input" variability="continuous">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="F_ext_n" valueReference="101" description="North component of the force the tether exerts ON the vehicle at its end (connect to the plant's input F_ext_n): end segment tension + the wet weight and drag lumped at the end node" causality="output" variability="continuous">
+    <ScalarVariable name="F_ext_n" valueReference="101" description="North component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_n): by force_output, the instantaneous end force (F_end_n), its mean over the last step, or (default) the mean over the next step predicted by linear extrapolation of the end force" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="F_ext_e" valueReference="102" description="East component of the force the tether exerts ON the vehicle at its end (connect to the plant's input F_ext_e): end segment tension + the wet weight and drag lumped at the end node" causality="output" variability="continuous">
+    <ScalarVariable name="F_ext_e" valueReference="102" description="East component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_e): by force_output, the instantaneous end force (F_end_e), its mean over the last step, or (default) the mean over the next step predicted by linear extrapolation of the end force" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="F_ext_d" valueReference="103" description="Down component of the force the tether exerts ON the vehicle at its end (connect to the plant's input F_ext_d): end segment tension + the wet weight and drag lumped at the end node" causality="output" variability="continuous">
+    <ScalarVariable name="F_ext_d" valueReference="103" description="Down component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_d): by force_output, the instantaneous end force (F_end_d), its mean over the last step, or (default) the mean over the next step predicted by linear extrapolation of the end force" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
     <ScalarVariable name="F_top_n" valueReference="104" description="North component of the force the tether exerts on the top end (vessel / TMS)" causality="output" variability="continuous">
@@ -121,6 +121,15 @@
       <Real unit="N"/>
     </ScalarVariable>
     <ScalarVariable name="F_top_d" valueReference="106" description="Down component of the force the tether exerts on the top end (vessel / TMS)" causality="output" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_end_n" valueReference="111" description="North component of the force the tether exerts ON the vehicle at the communication point (instantaneous): end segment tension + the wet weight and drag lumped at the end node" causality="output" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_end_e" valueReference="112" description="East component of the force the tether exerts ON the vehicle at the communication point (instantaneous): end segment tension + the wet weight and drag lumped at the end node" causality="output" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_end_d" valueReference="113" description="Down component of the force the tether exerts ON the vehicle at the communication point (instantaneous): end segment tension + the wet weight and drag lumped at the end node" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
     <ScalarVariable name="tension_top" valueReference="107" description="Tension of the top end segment" causality="output" variability="continuous">
@@ -594,6 +603,9 @@
     <ScalarVariable name="node_50_d" valueReference="1152" description="Down position of node 50 (0 = top end, segments = vehicle end); nodes past segments report the vehicle end" causality="output" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
+    <ScalarVariable name="reshapes" valueReference="121" description="Re-shapes so far: an end given more than 0.1 segment lengths from where the line's end node is (a jump, not a motion) re-shapes the line between the new ends as at initialization" causality="output" variability="discrete">
+      <Integer/>
+    </ScalarVariable>
     <ScalarVariable name="substeps" valueReference="120" description="Substeps of the last communication step (the stability limit of the explicit integrator)" causality="output" variability="discrete">
       <Integer/>
     </ScalarVariable>
@@ -644,6 +656,12 @@
     </ScalarVariable>
     <ScalarVariable name="seabed_contact" valueReference="302" description="Seabed contact: 0 = off (default), 1 = on" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="coupling" valueReference="303" description="End paths over a communication step: 0 = from the given position at the given constant velocity (before issue 22); continuous (C1 across communication points: the cubic from where the end node is to the prediction from the input history): 1 = quadratic extrapolation (acceleration from the last two velocities), 2 = cubic extrapolation (the cubic through the last two positions and velocities; default)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="force_output" valueReference="304" description="Force in F_ext: 0 = instantaneous at the communication point (F_end), 1 = mean over the last step, 2 = mean over the next step predicted by linear extrapolation of the end force (default: the plant holds F_ext over that step)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="2"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -812,6 +830,10 @@
       <Unknown index="177" dependencies=""/>
       <Unknown index="178" dependencies=""/>
       <Unknown index="179" dependencies=""/>
+      <Unknown index="180" dependencies=""/>
+      <Unknown index="181" dependencies=""/>
+      <Unknown index="182" dependencies=""/>
+      <Unknown index="183" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="16" dependencies=""/>
@@ -978,6 +1000,10 @@
       <Unknown index="177" dependencies=""/>
       <Unknown index="178" dependencies=""/>
       <Unknown index="179" dependencies=""/>
+      <Unknown index="180" dependencies=""/>
+      <Unknown index="181" dependencies=""/>
+      <Unknown index="182" dependencies=""/>
+      <Unknown index="183" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

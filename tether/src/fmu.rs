@@ -10,6 +10,7 @@
 //! `fmi2ExitInitializationMode` they are those of the initial shape; before
 //! it, 0.
 
+use crate::coupling::{Coupling, ForceOutput, Path as EndPaths};
 use crate::line::{Ends, Line, LineProperties, Seabed, Vec3, MAX_NODES, MAX_SEGMENTS};
 use crate::variables::{self, vr};
 use fmi_export::{Model, StepFailure, VarType, Variable};
@@ -55,6 +56,14 @@ pub const PARAMETERS: [u32; 14] = [
     vr::seabed_damping,
 ];
 
+/// The default of `coupling`: continuous end paths with the cubic
+/// extrapolation (the measured winner, `docs/tether.md`, "Coupling").
+pub const COUPLING_DEFAULT: i32 = 2;
+
+/// The default of `force_output`: the held force (eq. 16), the measured
+/// winner in the closed loop (`docs/tether.md`, "Coupling").
+pub const FORCE_OUTPUT_DEFAULT: i32 = 2;
+
 /// The value reference of the first node output, `node_0_n`; node `i`'s
 /// axis `k` (n, e, d) is `NODE_BASE + 3 i + k`.
 pub const NODE_BASE: u32 = vr::node_0_n;
@@ -68,10 +77,16 @@ pub struct TetherFmu {
     segments: i32,
     /// `seabed_contact`.
     seabed_contact: i32,
+    /// `coupling` (0 linear, 1 quadratic, 2 cubic: [`EndPaths`]).
+    coupling: i32,
+    /// `force_output` (0 instantaneous, 1 step mean, 2 held: [`ForceOutput`]).
+    force_output: i32,
     /// The inputs' values, in the order of [`INPUTS`].
     inputs: [f64; INPUTS.len()],
     /// The line, once initialized.
     line: Option<Line>,
+    /// The coupling's history and held force (meaningful once initialized).
+    coupler: Coupling,
     time: f64,
 }
 
@@ -149,6 +164,32 @@ impl TetherFmu {
         Ok(props)
     }
 
+    /// The coupling the parameters `coupling` and `force_output` choose;
+    /// `Err` names the one that is wrong.
+    pub fn coupling(&self) -> Result<Coupling, String> {
+        let path = match self.coupling {
+            0 => EndPaths::Linear,
+            1 => EndPaths::Quadratic,
+            2 => EndPaths::Cubic,
+            other => {
+                return Err(format!(
+                    "coupling = {other} must be 0 (linear end paths), 1 (continuous, quadratic extrapolation) or 2 (continuous, cubic)"
+                ))
+            }
+        };
+        let output = match self.force_output {
+            0 => ForceOutput::Instantaneous,
+            1 => ForceOutput::StepMean,
+            2 => ForceOutput::Held,
+            other => {
+                return Err(format!(
+                    "force_output = {other} must be 0 (instantaneous), 1 (step mean) or 2 (held)"
+                ))
+            }
+        };
+        Ok(Coupling::new(path, output))
+    }
+
     /// The prescribed motion of the ends and the current, from the inputs.
     fn ends_and_current(&self) -> (Ends, Vec3) {
         let i = &self.inputs;
@@ -164,11 +205,14 @@ impl TetherFmu {
     }
 
     /// An output's value from the line.
-    fn output(line: &Line, r: u32) -> f64 {
+    fn output(line: &Line, coupler: &Coupling, r: u32) -> f64 {
         let pick = |v: Vec3, k: usize| v.get(k).copied().unwrap_or(0.0);
         match r {
             vr::F_ext_n | vr::F_ext_e | vr::F_ext_d => {
-                pick(line.vehicle_force(), (r - vr::F_ext_n) as usize)
+                pick(coupler.vehicle_force(line), (r - vr::F_ext_n) as usize)
+            }
+            vr::F_end_n | vr::F_end_e | vr::F_end_d => {
+                pick(line.vehicle_force(), (r - vr::F_end_n) as usize)
             }
             vr::F_top_n | vr::F_top_e | vr::F_top_d => {
                 pick(line.top_force(), (r - vr::F_top_n) as usize)
@@ -192,7 +236,7 @@ impl Model for TetherFmu {
     const GUID: &'static str = GUID;
     const STATE_MAGIC: [u8; 8] = *b"AMCROVtt";
     const VARIABLES_SUMMARY: &'static str =
-        "its variables are Real and Integer (segments, seabed_contact, substeps)";
+        "its variables are Real and Integer (segments, seabed_contact, coupling, force_output, substeps, reshapes)";
 
     type Snapshot = TetherFmu;
 
@@ -201,8 +245,11 @@ impl Model for TetherFmu {
             parameters: default_parameters(),
             segments: 20,
             seabed_contact: 0,
+            coupling: COUPLING_DEFAULT,
+            force_output: FORCE_OUTPUT_DEFAULT,
             inputs: DEFAULT_INPUTS,
             line: None,
+            coupler: Coupling::new(EndPaths::Cubic, ForceOutput::Held),
             time: 0.0,
         }
     }
@@ -219,7 +266,7 @@ impl Model for TetherFmu {
         } else {
             self.line
                 .as_ref()
-                .map_or(0.0, |line| TetherFmu::output(line, r))
+                .map_or(0.0, |line| TetherFmu::output(line, &self.coupler, r))
         }
     }
 
@@ -244,6 +291,9 @@ impl Model for TetherFmu {
         match r {
             vr::segments => self.segments,
             vr::seabed_contact => self.seabed_contact,
+            vr::coupling => self.coupling,
+            vr::force_output => self.force_output,
+            vr::reshapes => i32::try_from(self.coupler.reshapes()).unwrap_or(i32::MAX),
             vr::substeps => self
                 .line
                 .as_ref()
@@ -256,6 +306,8 @@ impl Model for TetherFmu {
         match r {
             vr::segments => self.segments = value,
             vr::seabed_contact => self.seabed_contact = value,
+            vr::coupling => self.coupling = value,
+            vr::force_output => self.force_output = value,
             _ => {}
         }
     }
@@ -276,10 +328,13 @@ impl Model for TetherFmu {
 
     fn initialize(&mut self, _resources: Option<&Path>) -> Result<Vec<String>, String> {
         let props = self.properties()?;
+        let mut coupler = self.coupling()?;
         let (ends, current) = self.ends_and_current();
         let mut line = Line::new(props, &ends)?;
         line.evaluate(current);
+        coupler.start(&line);
         self.line = Some(line);
+        self.coupler = coupler;
         Ok(Vec::new())
     }
 
@@ -287,9 +342,9 @@ impl Model for TetherFmu {
         let (ends, current) = self.ends_and_current();
         if let Some(line) = &mut self.line {
             line.substeps_for(dt).map_err(StepFailure::Refused)?;
-            let before = line.clone();
-            if let Err(e) = line.advance_stable(&ends, current, dt) {
-                *line = before;
+            let before = (line.clone(), self.coupler.clone());
+            if let Err(e) = self.coupler.step(line, &ends, current, dt) {
+                (*line, self.coupler) = before;
                 return Err(StepFailure::Failed(e));
             }
             self.time = from + dt;
@@ -317,8 +372,11 @@ impl Model for TetherFmu {
         s.parameters.iter().for_each(|&v| put(v));
         put(f64::from(s.segments));
         put(f64::from(s.seabed_contact));
+        put(f64::from(s.coupling));
+        put(f64::from(s.force_output));
         s.inputs.iter().for_each(|&v| put(v));
         put(s.time);
+        s.coupler.encode().iter().for_each(|&v| put(v));
         match &s.line {
             None => put(-1.0),
             Some(line) => {
@@ -326,6 +384,7 @@ impl Model for TetherFmu {
                 for p in line.positions().iter().chain(line.velocities()) {
                     p.iter().for_each(|&v| put(v));
                 }
+                line.mean_vehicle_force().iter().for_each(|&v| put(v));
             }
         }
     }
@@ -338,10 +397,20 @@ impl Model for TetherFmu {
         }
         s.segments = r.small_int()?;
         s.seabed_contact = r.small_int()?;
+        s.coupling = r.small_int()?;
+        s.force_output = r.small_int()?;
         for slot in s.inputs.iter_mut() {
             *slot = r.real()?;
         }
         s.time = r.real()?;
+        let mut coupler_state = [0.0; crate::coupling::STATE_LEN];
+        for slot in coupler_state.iter_mut() {
+            *slot = r.real()?;
+        }
+        s.coupler = s
+            .coupling()
+            .map_err(|e| format!("the serialized state is inconsistent: {e}"))?;
+        s.coupler.decode(&coupler_state)?;
         let substeps = r.real()?;
         if substeps != -1.0 {
             if !(substeps >= 0.0 && substeps.fract() == 0.0 && substeps <= 1e9) {
@@ -359,14 +428,15 @@ impl Model for TetherFmu {
             let props = s
                 .properties()
                 .map_err(|e| format!("the serialized state is inconsistent: {e}"))?;
+            let mut mean = [0.0; 3];
+            for c in mean.iter_mut() {
+                *c = r.real()?;
+            }
             let (_, current) = s.ends_and_current();
-            s.line = Some(Line::with_state(
-                props,
-                &positions,
-                &velocities,
-                substeps as usize,
-                current,
-            )?);
+            let mut line =
+                Line::with_state(props, &positions, &velocities, substeps as usize, current)?;
+            line.restore_mean_vehicle_force(mean);
+            s.line = Some(line);
         }
         if r.at != bytes.len() {
             return Err("the serialized state has trailing bytes".into());

@@ -9,6 +9,9 @@
 //!   weight, added mass, Morison drag in a uniform current, optional seabed
 //!   contact), integrated with symplectic Euler in substeps sized from the
 //!   stability limit of the axial node frequency, allocation-free;
+//! - [`coupling`]: how the line meets a co-simulation master: the end
+//!   nodes' paths over a communication step (C¹ across communication
+//!   points), jumps, and the force held by the vehicle over a step;
 //! - [`fmu`]: the line as an [`fmi_export::Model`] (inputs: both ends'
 //!   motion and the current; outputs: the force on the vehicle, end
 //!   tensions, node positions);
@@ -20,6 +23,7 @@
 //! [`variables`] from it. The model, its equations and its validation
 //! against MoorPy and MoorDyn are in `docs/tether.md`.
 
+pub mod coupling;
 pub mod fmu;
 pub mod line;
 

@@ -255,6 +255,67 @@ pub struct Ends {
     pub vehicle_velocity: Vec3,
 }
 
+/// The path of one end node over a step, a cubic in the time `τ` since the
+/// step's start, `r(τ) = c₀ + c₁ τ + c₂ τ² + c₃ τ³` (eq. 12): a straight
+/// line at constant velocity ([`EndPath::linear`], the pre-issue-22
+/// coupling) or the cubic Hermite from where the end is to where it is
+/// predicted to be ([`EndPath::hermite`], continuous in position and
+/// velocity across communication points).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EndPath {
+    /// The coefficients `c₀ … c₃` \[m, m/s, m/s², m/s³\].
+    pub c: [Vec3; 4],
+}
+
+impl EndPath {
+    /// From `position` at constant `velocity`.
+    pub fn linear(position: Vec3, velocity: Vec3) -> EndPath {
+        EndPath {
+            c: [position, velocity, [0.0; 3], [0.0; 3]],
+        }
+    }
+
+    /// The cubic Hermite from `from` at velocity `from_velocity` (τ = 0) to
+    /// `to` at velocity `to_velocity` (τ = `h`): position and velocity are
+    /// those given at both ends of the step (eq. 13).
+    pub fn hermite(
+        from: Vec3,
+        from_velocity: Vec3,
+        to: Vec3,
+        to_velocity: Vec3,
+        h: f64,
+    ) -> EndPath {
+        let mut c = [from, from_velocity, [0.0; 3], [0.0; 3]];
+        for k in 0..3 {
+            let chord = (to[k] - from[k]) / h;
+            c[2][k] = (3.0 * chord - 2.0 * from_velocity[k] - to_velocity[k]) / h;
+            c[3][k] = (from_velocity[k] + to_velocity[k] - 2.0 * chord) / (h * h);
+        }
+        EndPath { c }
+    }
+
+    /// The position at `τ` \[m\] (Horner: a linear path gives
+    /// `c₀ + τ c₁` exactly).
+    pub fn position(&self, tau: f64) -> Vec3 {
+        let [c0, c1, c2, c3] = self.c;
+        let mut p = [0.0; 3];
+        for k in 0..3 {
+            p[k] = c0[k] + tau * (c1[k] + tau * (c2[k] + tau * c3[k]));
+        }
+        p
+    }
+
+    /// The velocity at `τ` \[m/s\].
+    pub fn velocity(&self, tau: f64) -> Vec3 {
+        let [_, c1, c2, c3] = self.c;
+        let mut v = [0.0; 3];
+        for k in 0..3 {
+            v[k] = c1[k] + tau * (2.0 * c2[k] + tau * 3.0 * c3[k]);
+        }
+        v
+    }
+}
+
 /// Axial force of one segment (eqs. 1–4): `EA ε + BA ε̇` with the strain
 /// `ε = (λ − l)/l` of its stretched length `λ` and the strain rate
 /// `ε̇ = λ̇ / l`, and zero when the segment is not stretched or the sum is
@@ -362,6 +423,9 @@ pub struct Line {
     tangents: [Vec3; MAX_NODES],
     /// Substeps of the last [`Line::advance_stable`].
     substeps: usize,
+    /// The mean over the last step of the force on the vehicle end
+    /// (trapezoidal rule over the substeps' evaluations) \[N\].
+    mean_vehicle_force: Vec3,
 }
 
 impl Line {
@@ -411,6 +475,7 @@ impl Line {
             tension: [0.0; MAX_SEGMENTS],
             tangents: [[0.0; 3]; MAX_NODES],
             substeps: 0,
+            mean_vehicle_force: [0.0; 3],
         };
         if span >= props.length || n == 1 {
             line.place_even(ends, across, 0.0);
@@ -428,6 +493,7 @@ impl Line {
         line.v[0] = ends.top_velocity;
         line.v[n] = ends.vehicle_velocity;
         line.evaluate([0.0; 3]);
+        line.mean_vehicle_force = line.vehicle_force();
         Ok(line)
     }
 
@@ -745,17 +811,40 @@ impl Line {
         h: f64,
         substeps: usize,
     ) -> Result<(), String> {
+        let top = EndPath::linear(ends.top, ends.top_velocity);
+        let vehicle = EndPath::linear(ends.vehicle, ends.vehicle_velocity);
+        self.advance_along(&top, &vehicle, current, h, substeps)
+    }
+
+    /// Advances by `h` in `substeps` equal substeps of symplectic Euler
+    /// (eq. 12), the end nodes on the given paths (position and velocity
+    /// from the path at every substep), and records the mean force on the
+    /// vehicle end over the step (eq. 15). `Err` if a value became
+    /// non-finite (the line is then in an unusable state: the caller
+    /// restores a copy).
+    pub fn advance_along(
+        &mut self,
+        top: &EndPath,
+        vehicle: &EndPath,
+        current: Vec3,
+        h: f64,
+        substeps: usize,
+    ) -> Result<(), String> {
         let p = self.props;
         let n = p.segments;
         let l = p.segment_length();
         let (mass, volume) = (p.mass_per_length * l, p.area() * l);
-        let dt = h / substeps.max(1) as f64;
-        self.r[0] = ends.top;
-        self.v[0] = ends.top_velocity;
-        self.r[n] = ends.vehicle;
-        self.v[n] = ends.vehicle_velocity;
-        for k in 1..=substeps.max(1) {
+        let count = substeps.max(1);
+        let dt = h / count as f64;
+        self.r[0] = top.position(0.0);
+        self.v[0] = top.velocity(0.0);
+        self.r[n] = vehicle.position(0.0);
+        self.v[n] = vehicle.velocity(0.0);
+        let mut impulse = [0.0; 3];
+        for k in 1..=count {
             self.evaluate(current);
+            let weight = if k == 1 { 0.5 } else { 1.0 };
+            impulse = add(impulse, scale(self.vehicle_force(), weight));
             for i in 1..n {
                 let q = self.tangents[i];
                 let a = node_acceleration(mass, volume, p.rho, p.can, p.cat, q, self.force[i]);
@@ -763,14 +852,19 @@ impl Line {
                 self.r[i] = add(self.r[i], scale(self.v[i], dt));
             }
             let tau = k as f64 * dt;
-            self.r[0] = add(ends.top, scale(ends.top_velocity, tau));
-            self.r[n] = add(ends.vehicle, scale(ends.vehicle_velocity, tau));
+            self.r[0] = top.position(tau);
+            self.v[0] = top.velocity(tau);
+            self.r[n] = vehicle.position(tau);
+            self.v[n] = vehicle.velocity(tau);
         }
         self.evaluate(current);
+        impulse = add(impulse, scale(self.vehicle_force(), 0.5));
+        self.mean_vehicle_force = scale(impulse, 1.0 / count as f64);
         let finite = self.r[..=n]
             .iter()
             .chain(&self.v[..=n])
             .chain(&self.force[..=n])
+            .chain(std::iter::once(&self.mean_vehicle_force))
             .all(|x| x.iter().all(|c| c.is_finite()));
         if finite {
             Ok(())
@@ -781,6 +875,14 @@ impl Line {
         }
     }
 
+    /// The mean force on the vehicle end over the last step \[N\] (eq. 15:
+    /// the impulse over the step divided by its length, trapezoidal rule
+    /// over the substeps); after [`Line::new`] or [`Line::with_state`] the
+    /// force of the initial state.
+    pub fn mean_vehicle_force(&self) -> Vec3 {
+        self.mean_vehicle_force
+    }
+
     /// Advances by `h` with the number of substeps the stability limit
     /// needs ([`LineProperties::stable_substep`]); `Err` if that exceeds
     /// [`MAX_SUBSTEPS`] or the state became non-finite.
@@ -788,6 +890,32 @@ impl Line {
         let substeps = self.substeps_for(h)?;
         self.substeps = substeps;
         self.advance(ends, current, h, substeps)
+    }
+
+    /// Advances by `h` along the given end paths with the number of
+    /// substeps the stability limit needs (as [`Line::advance_stable`]).
+    pub fn advance_stable_along(
+        &mut self,
+        top: &EndPath,
+        vehicle: &EndPath,
+        current: Vec3,
+        h: f64,
+    ) -> Result<(), String> {
+        let substeps = self.substeps_for(h)?;
+        self.substeps = substeps;
+        self.advance_along(top, vehicle, current, h, substeps)
+    }
+
+    /// Sets the recorded mean force of the last step (restoring a saved
+    /// state, whose positions and velocities do not hold it); `false` if
+    /// it is not finite.
+    pub fn restore_mean_vehicle_force(&mut self, force: Vec3) -> bool {
+        if force.iter().all(|c| c.is_finite()) {
+            self.mean_vehicle_force = force;
+            true
+        } else {
+            false
+        }
     }
 
     /// The number of substeps a step of `h` \[s\] needs for stability
@@ -843,8 +971,10 @@ impl Line {
             tension: [0.0; MAX_SEGMENTS],
             tangents: [[0.0; 3]; MAX_NODES],
             substeps,
+            mean_vehicle_force: [0.0; 3],
         };
         line.evaluate(current);
+        line.mean_vehicle_force = line.vehicle_force();
         Ok(line)
     }
 }

@@ -64,9 +64,10 @@ fn the_model_description_and_the_binary_agree_on_every_variable() {
     assert_eq!(fmu.setup(0.0, None), OK);
     assert_eq!(fmu.enter(), OK);
     let vars = variables();
-    // 15 inputs, 10 outputs, 153 node coordinates, substeps, 14 Real and
-    // 2 Integer parameters.
-    assert_eq!(vars.len(), 15 + 10 + 153 + 1 + 14 + 2);
+    // 15 inputs, 13 outputs (F_end since issue 22), 153 node coordinates,
+    // substeps and reshapes, 14 Real and 4 Integer parameters (coupling and
+    // force_output since issue 22).
+    assert_eq!(vars.len(), 15 + 13 + 153 + 2 + 14 + 4);
     for v in vars {
         match v.kind.as_str() {
             "Real" => {
