@@ -33,7 +33,7 @@ def inputs():
 def outputs():
     rows = []
     for k, (n, name) in enumerate(AXES):
-        rows.append((f"F_ext_{n}", 101 + k, f"{name} component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_{n}): by force_output, the instantaneous end force (F_end_{n}), its mean over the last step, or (default) the mean over the next step predicted by linear extrapolation of the end force", "N"))
+        rows.append((f"F_ext_{n}", 101 + k, f"{name} component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_{n}): by force_output, the instantaneous end force (default, F_end_{n}), its mean over the last step, or the mean over the next step predicted by linear extrapolation of the end force", "N"))
     for k, (n, name) in enumerate(AXES):
         rows.append((f"F_top_{n}", 104 + k, f"{name} component of the force the tether exerts on the top end (vessel / TMS)", "N"))
     for k, (n, name) in enumerate(AXES):
@@ -68,8 +68,8 @@ REAL_PARAMETERS = [
 INTEGER_PARAMETERS = [
     ("segments", 301, f"Number of segments N (1..{MAX_SEGMENTS}); nodes 0..N", 20),
     ("seabed_contact", 302, "Seabed contact: 0 = off (default), 1 = on", 0),
-    ("coupling", 303, "End paths over a communication step: 0 = from the given position at the given constant velocity (before issue 22); continuous (C1 across communication points: the cubic from where the end node is to the prediction from the input history): 1 = quadratic extrapolation (acceleration from the last two velocities), 2 = cubic extrapolation (the cubic through the last two positions and velocities; default)", 2),
-    ("force_output", 304, "Force in F_ext: 0 = instantaneous at the communication point (F_end), 1 = mean over the last step, 2 = mean over the next step predicted by linear extrapolation of the end force (default: the plant holds F_ext over that step)", 2),
+    ("coupling", 303, "End paths over a communication step: 0 = from the given position at the given constant velocity (before issue 22); continuous (C1 across communication points: the cubic from where the end node is to the prediction from the input history): 1 = quadratic extrapolation (acceleration from the last two velocities), 2 = cubic extrapolation (acceleration and jerk from the last three velocities; default)", 2),
+    ("force_output", 304, "Force in F_ext: 0 = instantaneous at the communication point (default; the same as F_end), 1 = mean over the last step, 2 = mean over the next step predicted by linear extrapolation of the end force (both chatter on a taut tether at 20 ms: docs/tether.md)", 0),
 ]
 UNITS = ["m", "m/s", "N", "N.s", "kg/m", "kg/m3", "m/s2", "Pa/m", "Pa.s/m"]
 BASE = {

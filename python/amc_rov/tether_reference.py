@@ -117,7 +117,9 @@ class TetherFmu:
         self.t = 0.0
         axes = ("n", "e", "d")
         self.node_vrs = [self.vr[f"node_{i}_{a}"] for i in range(self.n + 1) for a in axes]
-        self.force_vrs = [self.vr[f"F_ext_{a}"] for a in axes] + [self.vr[f"F_top_{a}"] for a in axes]
+        # F_end: the instantaneous force at the communication point (F_ext is
+        # the force for the plant to hold over the next step, issue 22).
+        self.force_vrs = [self.vr[f"F_end_{a}"] for a in axes] + [self.vr[f"F_top_{a}"] for a in axes]
         self.motion_vrs = [self.vr[k] for k in ("att_n", "att_e", "att_d", "att_vn", "att_ve", "att_vd")]
 
     def _set(self, values: dict[str, float]) -> None:
@@ -319,3 +321,92 @@ def run_moordyn(line: TetherLine, top: Vec, motion: Motion, current: Vec, hold: 
         return Run(np.array(ts), np.array(fv), np.array(ft), np.array(ns), wall, steps)
     finally:
         moordyn.Close(system)
+
+
+# ---------------------------------------------------------------------------
+# The closed loop: the plant FMU hanging on the tether FMU (issue 22)
+# ---------------------------------------------------------------------------
+
+
+@dataclass
+class ClosedLoop:
+    """A plant + tether run: communication times [s], the vehicle-end
+    segment tension [N], the force the plant received [N, NED] and the
+    vehicle's attachment point [m, NED]."""
+
+    t: np.ndarray
+    tension: np.ndarray
+    force: np.ndarray
+    attachment: np.ndarray
+    reshapes: int
+
+
+def run_closed_loop(plant_fmu, tether_fmu, h: float, stop: float, current: Vec,
+                    tether: dict[str, float | int], top: Vec = (0.0, 0.0, 0.2),
+                    start: Vec = (1.0, 0.0, 2.0), attachment: Vec = (-0.2, 0.0, 0.0)) -> ClosedLoop:
+    """The plant (no thrust) and the tether exchanged by a plain Jacobi
+    master at the fixed step `h`: at each communication point both read
+    the other's outputs of that point, then both step over [t, t + h].
+    During initialization the tether gets the plant's initial attachment
+    point (no jump at the first step). `tether` holds parameter start values
+    (Real or Integer by the model description); the current goes to both."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    def open_(path, name):
+        md = read_model_description(str(path))
+        vr = {v.name: (v.valueReference, v.type) for v in md.modelVariables}
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        return slave, vr
+
+    def set_(slave, vr, values):
+        for name, value in values.items():
+            ref, kind = vr[name]
+            if kind == "Integer":
+                slave.setInteger([ref], [int(value)])
+            else:
+                slave.setReal([ref], [float(value)])
+
+    plant, pvr = open_(plant_fmu, "plant")
+    line, tvr = open_(tether_fmu, "tether")
+    axes = ("n", "e", "d")
+    att = [pvr[f"att_{a}"][0] for a in axes] + [pvr[f"att_v{a}"][0] for a in axes]
+    t_att = [tvr[f"att_{a}"][0] for a in axes] + [tvr[f"att_v{a}"][0] for a in axes]
+    f_out = [tvr[f"F_ext_{a}"][0] for a in axes]
+    f_in = [pvr[f"F_ext_{a}"][0] for a in axes]
+    tension = tvr["tension_vehicle"][0]
+    try:
+        set_(plant, pvr, {"x": start[0], "y": start[1], "z": start[2],
+                          "att_x": attachment[0], "att_y": attachment[1], "att_z": attachment[2],
+                          **{f"current_{a}": c for a, c in zip(axes, current)}})
+        set_(line, tvr, {**tether, **{f"top_{a}": c for a, c in zip(axes, top)},
+                         **{f"current_{a}": c for a, c in zip(axes, current)}})
+        plant.enterInitializationMode()
+        line.enterInitializationMode()
+        line.setReal(t_att, plant.getReal(att))
+        plant.exitInitializationMode()
+        line.exitInitializationMode()
+        n = int(round(stop / h))
+        ts, ten, fs, ps = [], [], [], []
+        for k in range(n + 1):
+            a = plant.getReal(att)
+            f = line.getReal(f_out)
+            ts.append(k * h)
+            ten.append(line.getReal([tension])[0])
+            fs.append(f)
+            ps.append(a[:3])
+            if k == n:
+                break
+            line.setReal(t_att, a)
+            plant.setReal(f_in, f)
+            plant.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+            line.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+        reshapes = int(line.getInteger([tvr["reshapes"][0]])[0])
+        return ClosedLoop(np.array(ts), np.array(ten), np.array(fs), np.array(ps), reshapes)
+    finally:
+        for slave in (plant, line):
+            slave.terminate()
+            slave.freeInstance()

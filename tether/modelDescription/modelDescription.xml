@@ -105,13 +105,13 @@
     <ScalarVariable name="current_d" valueReference="15" description="Down component of the uniform current (same name as the plant's input), NED" causality="input" variability="continuous">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="F_ext_n" valueReference="101" description="North component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_n): by force_output, the instantaneous end force (F_end_n), its mean over the last step, or (default) the mean over the next step predicted by linear extrapolation of the end force" causality="output" variability="continuous">
+    <ScalarVariable name="F_ext_n" valueReference="101" description="North component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_n): by force_output, the instantaneous end force (default, F_end_n), its mean over the last step, or the mean over the next step predicted by linear extrapolation of the end force" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="F_ext_e" valueReference="102" description="East component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_e): by force_output, the instantaneous end force (F_end_e), its mean over the last step, or (default) the mean over the next step predicted by linear extrapolation of the end force" causality="output" variability="continuous">
+    <ScalarVariable name="F_ext_e" valueReference="102" description="East component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_e): by force_output, the instantaneous end force (default, F_end_e), its mean over the last step, or the mean over the next step predicted by linear extrapolation of the end force" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="F_ext_d" valueReference="103" description="Down component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_d): by force_output, the instantaneous end force (F_end_d), its mean over the last step, or (default) the mean over the next step predicted by linear extrapolation of the end force" causality="output" variability="continuous">
+    <ScalarVariable name="F_ext_d" valueReference="103" description="Down component of the force the tether exerts ON the vehicle at its end, for the plant to hold over the next step (connect to the plant's input F_ext_d): by force_output, the instantaneous end force (default, F_end_d), its mean over the last step, or the mean over the next step predicted by linear extrapolation of the end force" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
     <ScalarVariable name="F_top_n" valueReference="104" description="North component of the force the tether exerts on the top end (vessel / TMS)" causality="output" variability="continuous">
@@ -657,11 +657,11 @@
     <ScalarVariable name="seabed_contact" valueReference="302" description="Seabed contact: 0 = off (default), 1 = on" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="coupling" valueReference="303" description="End paths over a communication step: 0 = from the given position at the given constant velocity (before issue 22); continuous (C1 across communication points: the cubic from where the end node is to the prediction from the input history): 1 = quadratic extrapolation (acceleration from the last two velocities), 2 = cubic extrapolation (the cubic through the last two positions and velocities; default)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="coupling" valueReference="303" description="End paths over a communication step: 0 = from the given position at the given constant velocity (before issue 22); continuous (C1 across communication points: the cubic from where the end node is to the prediction from the input history): 1 = quadratic extrapolation (acceleration from the last two velocities), 2 = cubic extrapolation (acceleration and jerk from the last three velocities; default)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="force_output" valueReference="304" description="Force in F_ext: 0 = instantaneous at the communication point (F_end), 1 = mean over the last step, 2 = mean over the next step predicted by linear extrapolation of the end force (default: the plant holds F_ext over that step)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="2"/>
+    <ScalarVariable name="force_output" valueReference="304" description="Force in F_ext: 0 = instantaneous at the communication point (default; the same as F_end), 1 = mean over the last step, 2 = mean over the next step predicted by linear extrapolation of the end force (both chatter on a taut tether at 20 ms: docs/tether.md)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

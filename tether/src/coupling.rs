@@ -16,8 +16,8 @@
 //!   (eq. 13) from where the end node is, at its velocity, to where the
 //!   input history predicts the end at `t + h` (eq. 14: the given position
 //!   and velocity with an acceleration from the last two velocities, or
-//!   with the acceleration and jerk of the cubic through the last two given
-//!   positions and velocities). The end's path is C¹ across communication
+//!   with the acceleration and jerk of the quadratic through the last three
+//!   velocities). The end's path is C¹ across communication
 //!   points; the discrepancy between the predicted and the given motion is
 //!   blended out over one step instead of jumped.
 //!
@@ -44,7 +44,7 @@ use crate::line::{EndPath, Ends, Line, Vec3};
 pub const JUMP_RESHAPE: f64 = 0.1;
 
 /// The length of [`Coupling::encode`]'s state.
-pub const STATE_LEN: usize = 18;
+pub const STATE_LEN: usize = 20;
 
 /// The path of the end nodes over a step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -57,8 +57,8 @@ pub enum Path {
     /// acceleration from the last two velocities (second order,
     /// `coupling = 1`).
     Quadratic,
-    /// C¹ as [`Path::Quadratic`], the prediction the cubic through the
-    /// last two positions and velocities (third order, `coupling = 2`).
+    /// C¹ as [`Path::Quadratic`], the acceleration and jerk from the last
+    /// three velocities (third order, `coupling = 2`, the default).
     Cubic,
 }
 
@@ -82,41 +82,49 @@ pub struct Coupling {
     pub path: Path,
     /// Which force the vehicle receives.
     pub output: ForceOutput,
-    /// The velocities given at the start of the last step (vehicle, top)
-    /// and that step's length, for the acceleration estimate; `None`
-    /// before the first step and after a re-shape.
-    previous: Option<(EndState, EndState, f64)>,
+    /// The velocities given at the start of the last two steps, the last
+    /// first, for the extrapolation (eq. 14); empty before the first step
+    /// and after a re-shape.
+    history: [Option<Given>; 2],
     /// The held force (eq. 16) after the last step \[N\].
     held: Vec3,
     /// Re-shapes after a jump so far.
     reshapes: u32,
 }
 
-/// An end's position and velocity given at a communication point.
-type EndState = (Vec3, Vec3);
-
-/// The acceleration and jerk at the end of a step of `h` of the cubic
-/// through the end's given states at its start (`before`) and end (`now`)
-/// (eq. 14: the Hermite cubic of eq. 13 differentiated at τ = h).
-pub fn end_acceleration_and_jerk(before: EndState, now: EndState, h: f64) -> (Vec3, Vec3) {
-    let (mut a, mut j) = ([0.0; 3], [0.0; 3]);
-    for k in 0..3 {
-        let chord = (now.0[k] - before.0[k]) / h;
-        a[k] = (2.0 * before.1[k] + 4.0 * now.1[k] - 6.0 * chord) / h;
-        j[k] = 6.0 * (before.1[k] + now.1[k] - 2.0 * chord) / (h * h);
-    }
-    (a, j)
+/// The velocities given at a communication point (vehicle, top) and the
+/// length of the step that started there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Given {
+    vehicle: Vec3,
+    top: Vec3,
+    h: f64,
 }
 
-/// The acceleration and jerk the end is extrapolated with (eq. 14): for
-/// [`Path::Cubic`] those of [`end_acceleration_and_jerk`], for
-/// [`Path::Quadratic`] the difference of the last two velocities and no
-/// jerk, for [`Path::Linear`] none.
-fn extrapolation(path: Path, before: EndState, now: EndState, h: f64) -> (Vec3, Vec3) {
-    match path {
-        Path::Linear => ([0.0; 3], [0.0; 3]),
-        Path::Quadratic => (scale(sub(now.1, before.1), 1.0 / h), [0.0; 3]),
-        Path::Cubic => end_acceleration_and_jerk(before, now, h),
+/// The acceleration and jerk an end is extrapolated with at a
+/// communication point (eq. 14), from its velocity `now` there and the
+/// velocities given at the last two communication points `history` (the
+/// last first, with the lengths of the steps since): for [`Path::Cubic`]
+/// the derivatives at `now` of the quadratic through the three velocities
+/// (Newton's divided differences; exact for a cubic motion), for
+/// [`Path::Quadratic`] (or with one velocity of history) the last
+/// difference of velocities and no jerk, for [`Path::Linear`] (or no
+/// history) none. Only velocities are extrapolated: a position jump, or a
+/// position given without its velocity, moves no prediction.
+pub fn extrapolation(path: Path, now: Vec3, history: [Option<(Vec3, f64)>; 2]) -> (Vec3, Vec3) {
+    let zero = ([0.0; 3], [0.0; 3]);
+    let difference = |a: Vec3, b: Vec3, h: f64| scale(sub(a, b), 1.0 / h);
+    match (path, history) {
+        (Path::Linear, _) | (_, [None, _]) => zero,
+        (Path::Quadratic, [Some((v1, h1)), _]) | (Path::Cubic, [Some((v1, h1)), None]) => {
+            (difference(now, v1, h1), [0.0; 3])
+        }
+        (Path::Cubic, [Some((v1, h1)), Some((v2, h2))]) => {
+            let d1 = difference(now, v1, h1);
+            let d0 = difference(v1, v2, h2);
+            let jerk = scale(sub(d1, d0), 2.0 / (h1 + h2));
+            (add(d1, scale(jerk, 0.5 * h1)), jerk)
+        }
     }
 }
 
@@ -176,7 +184,7 @@ impl Coupling {
         Coupling {
             path,
             output,
-            previous: None,
+            history: [None; 2],
             held: [0.0; 3],
             reshapes: 0,
         }
@@ -184,7 +192,7 @@ impl Coupling {
 
     /// After initialization: no history; the held force is the line's.
     pub fn start(&mut self, line: &Line) {
-        self.previous = None;
+        self.history = [None; 2];
         self.held = line.vehicle_force();
     }
 
@@ -232,7 +240,7 @@ impl Coupling {
         let (top_from, vehicle_from) = if jumped {
             *line = Line::new(*line.properties(), ends)?;
             line.evaluate(current);
-            self.previous = None;
+            self.history = [None; 2];
             self.reshapes = self.reshapes.saturating_add(1);
             (
                 (ends.top, ends.top_velocity),
@@ -248,15 +256,10 @@ impl Coupling {
                 EndPath::linear(ends.vehicle, ends.vehicle_velocity),
             ),
             Path::Quadratic | Path::Cubic => {
-                let top_now = (ends.top, ends.top_velocity);
-                let vehicle_now = (ends.vehicle, ends.vehicle_velocity);
-                let ((ta, tj), (va, vj)) = match self.previous {
-                    Some((vehicle_before, top_before, before)) if before > 0.0 => (
-                        extrapolation(self.path, top_before, top_now, before),
-                        extrapolation(self.path, vehicle_before, vehicle_now, before),
-                    ),
-                    _ => (([0.0; 3], [0.0; 3]), ([0.0; 3], [0.0; 3])),
-                };
+                let past =
+                    |end: fn(&Given) -> Vec3| self.history.map(|g| g.map(|g| (end(&g), g.h)));
+                let (ta, tj) = extrapolation(self.path, ends.top_velocity, past(|g| g.top));
+                let (va, vj) = extrapolation(self.path, ends.vehicle_velocity, past(|g| g.vehicle));
                 let (top_to, top_to_velocity) =
                     predicted_end(ends.top, ends.top_velocity, ta, tj, h);
                 let (vehicle_to, vehicle_to_velocity) =
@@ -274,30 +277,33 @@ impl Coupling {
             }
         };
         line.advance_stable_along(&top, &vehicle, current, h)?;
-        self.previous = Some((
-            (ends.vehicle, ends.vehicle_velocity),
-            (ends.top, ends.top_velocity),
-            h,
-        ));
+        self.history = [
+            Some(Given {
+                vehicle: ends.vehicle_velocity,
+                top: ends.top_velocity,
+                h,
+            }),
+            self.history[0],
+        ];
         self.held = held_force(start_force, line.vehicle_force());
         Ok(())
     }
 
-    /// The state to serialize: the history (a flag, both ends' positions
-    /// and velocities and the step), the held force and the re-shape
+    /// The state to serialize: per history entry a flag, both ends'
+    /// velocities and the step, then the held force and the re-shape
     /// count, [`STATE_LEN`] numbers.
     pub fn encode(&self) -> [f64; STATE_LEN] {
         let mut out = [0.0; STATE_LEN];
-        if let Some(((vp, vv), (tp, tv), h)) = self.previous {
-            out[0] = 1.0;
-            out[1..4].copy_from_slice(&vp);
-            out[4..7].copy_from_slice(&vv);
-            out[7..10].copy_from_slice(&tp);
-            out[10..13].copy_from_slice(&tv);
-            out[13] = h;
+        for (g, at) in self.history.iter().zip([0, 8]) {
+            if let Some(g) = g {
+                out[at] = 1.0;
+                out[at + 1..at + 4].copy_from_slice(&g.vehicle);
+                out[at + 4..at + 7].copy_from_slice(&g.top);
+                out[at + 7] = g.h;
+            }
         }
-        out[14..17].copy_from_slice(&self.held);
-        out[17] = f64::from(self.reshapes);
+        out[16..19].copy_from_slice(&self.held);
+        out[19] = f64::from(self.reshapes);
         out
     }
 
@@ -307,23 +313,32 @@ impl Coupling {
             return Err("the serialized coupling state holds a non-finite value".into());
         }
         let triple = |at: usize| [v[at], v[at + 1], v[at + 2]];
-        self.previous = match v[0] {
-            0.0 => None,
-            1.0 => Some(((triple(1), triple(4)), (triple(7), triple(10)), v[13])),
-            other => {
-                return Err(format!(
-                    "the serialized state holds {other} where the coupling history flag belongs"
-                ))
-            }
-        };
-        self.held = triple(14);
-        if !(v[17] >= 0.0 && v[17].fract() == 0.0 && v[17] <= f64::from(u32::MAX)) {
+        for (slot, at) in self.history.iter_mut().zip([0, 8]) {
+            *slot = match v[at] {
+                0.0 => None,
+                1.0 => Some(Given {
+                    vehicle: triple(at + 1),
+                    top: triple(at + 4),
+                    h: v[at + 7],
+                }),
+                other => {
+                    return Err(format!(
+                        "the serialized state holds {other} where a coupling history flag belongs"
+                    ))
+                }
+            };
+        }
+        if self.history[0].is_none() && self.history[1].is_some() {
+            return Err("the serialized coupling history has a gap".into());
+        }
+        self.held = triple(16);
+        if !(v[19] >= 0.0 && v[19].fract() == 0.0 && v[19] <= f64::from(u32::MAX)) {
             return Err(format!(
                 "the serialized state holds {} where the re-shape count belongs",
-                v[17]
+                v[19]
             ));
         }
-        self.reshapes = v[17] as u32;
+        self.reshapes = v[19] as u32;
         Ok(())
     }
 }

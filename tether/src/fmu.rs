@@ -60,9 +60,10 @@ pub const PARAMETERS: [u32; 14] = [
 /// extrapolation (the measured winner, `docs/tether.md`, "Coupling").
 pub const COUPLING_DEFAULT: i32 = 2;
 
-/// The default of `force_output`: the held force (eq. 16), the measured
-/// winner in the closed loop (`docs/tether.md`, "Coupling").
-pub const FORCE_OUTPUT_DEFAULT: i32 = 2;
+/// The default of `force_output`: the instantaneous end force, the measured
+/// winner in the closed loop with the cubic end paths (`docs/tether.md`,
+/// "Coupling": the step mean and the held force chatter at 20 ms).
+pub const FORCE_OUTPUT_DEFAULT: i32 = 0;
 
 /// The value reference of the first node output, `node_0_n`; node `i`'s
 /// axis `k` (n, e, d) is `NODE_BASE + 3 i + k`.
@@ -249,7 +250,7 @@ impl Model for TetherFmu {
             force_output: FORCE_OUTPUT_DEFAULT,
             inputs: DEFAULT_INPUTS,
             line: None,
-            coupler: Coupling::new(EndPaths::Cubic, ForceOutput::Held),
+            coupler: Coupling::new(EndPaths::Cubic, ForceOutput::Instantaneous),
             time: 0.0,
         }
     }
