@@ -67,6 +67,12 @@ class TetherLine:
         return (self.mass_per_length - self.rho * self.area) * self.g
 
 
+def every(run: "Run", k: int) -> "Run":
+    """Every `k`-th sample of a run (a fine run at a coarser run's points)."""
+    return Run(run.t[::k], run.f_vehicle[::k], run.f_top[::k], run.nodes[::k], run.wall, run.steps,
+               run.substeps)
+
+
 @dataclass
 class Run:
     """A time series of one run: times [s], the force on the vehicle end and
@@ -92,7 +98,8 @@ class TetherFmu:
     line, the top end fixed at `top`, the vehicle end at `vehicle`."""
 
     def __init__(self, fmu_path: Path | str, line: TetherLine, top: Vec, vehicle: Vec,
-                 current: Vec = (0.0, 0.0, 0.0), name: str = "tether"):
+                 current: Vec = (0.0, 0.0, 0.0), name: str = "tether",
+                 integers: dict[str, int] | None = None):
         from fmpy import extract, read_model_description
         from fmpy.fmi2 import FMU2Slave
 
@@ -109,6 +116,8 @@ class TetherFmu:
         reals = {k: float(v) for k, v in line.fmu_start_values().items() if k != "segments"}
         self._set(reals)
         self.slave.setInteger([self.vr["segments"]], [int(line.segments)])
+        for key, value in (integers or {}).items():
+            self.slave.setInteger([self.vr[key]], [int(value)])
         self.n = int(line.segments)
         self._set(dict(zip(("top_n", "top_e", "top_d"), top)))
         self._set(dict(zip(("att_n", "att_e", "att_d"), vehicle)))
@@ -166,12 +175,14 @@ def settle_fmu(fmu: TetherFmu, h: float = 0.02, window: float = 5.0, tol: float 
 
 
 def run_fmu(fmu_path, line: TetherLine, top: Vec, motion: Motion, current: Vec,
-            hold: float, duration: float, h: float = 0.02) -> Run:
+            hold: float, duration: float, h: float = 0.02,
+            integers: dict[str, int] | None = None) -> Run:
     """The FMU with the top end fixed: `hold` seconds with the vehicle end at
     motion(0), then `duration` seconds of the prescribed motion; the series
-    of the motion phase (t = 0 at its start)."""
+    of the motion phase (t = 0 at its start). `integers`: Integer parameters
+    (e.g. ``{"coupling": 0}``)."""
     p0, _ = motion(0.0)
-    fmu = TetherFmu(fmu_path, line, top, p0, current)
+    fmu = TetherFmu(fmu_path, line, top, p0, current, integers=integers)
     try:
         for _ in range(int(round(hold / h))):
             fmu.step(h)

@@ -10,7 +10,11 @@ copied from them):
 * dynamic: MoorDyn 2.7.2 (Python API) for the same line, the top end fixed,
   the vehicle end a coupled point surging sinusoidally in a cross current,
   the same motion given to the FMU: the RMS difference of the force on the
-  vehicle, bounded (bound = measured + margin, see the test).
+  vehicle, bounded (bound = measured + margin, see the test), both at a
+  fine communication step (1 ms) and both at the shipped 20 ms with the end
+  jumping at each communication point (the FMU's coupling = 0); and the
+  FMU's default coupling at 20 ms against MoorDyn at 1 ms (issue 22), with
+  MoorDyn at 20 ms against itself at 1 ms beside it.
 
 The measured figures are written to out/tether/validation.json (docs/tether.md
 quotes them; tools/tether_plots.py draws the side views).
@@ -26,6 +30,7 @@ import numpy as np
 import pytest
 
 from amc_rov.tether_reference import TetherFmu, TetherLine, moorpy_static, run_fmu, run_moordyn, settle_fmu
+from amc_rov.tether_reference import every as every_
 
 REPO = Path(__file__).resolve().parents[2]
 FMU = REPO / "dist" / "amc_rov_tether.fmu"
@@ -113,40 +118,81 @@ def surge(t: float):
             (SURGE_AMPLITUDE * w * math.sin(w * t), 0.0, 0.0))
 
 
-def test_the_force_on_a_surging_vehicle_follows_moordyn(fmu_path, tmp_path):
-    line = TetherLine()
-    # Both first hold the vehicle end still for 60 s in the current (the
-    # line settles into its bowed shape), then 3 surge periods.
-    ours = run_fmu(fmu_path, line, DYNAMIC_TOP, surge, DYNAMIC_CURRENT, hold=60.0, duration=24.0)
-    theirs = run_moordyn(line, DYNAMIC_TOP, surge, DYNAMIC_CURRENT, hold=60.0, duration=24.0,
-                         folder=tmp_path / "moordyn", dtm=1e-4)
+def compare(ours, theirs) -> dict[str, float]:
+    """The figures of one FMU run against one MoorDyn run at the same points."""
     assert ours.t.shape == theirs.t.shape
     diff = ours.f_vehicle - theirs.f_vehicle
     rms = math.sqrt(float(np.mean(np.sum(diff**2, axis=1))))
     scale = math.sqrt(float(np.mean(np.sum(theirs.f_vehicle**2, axis=1))))
-    swing = float(np.ptp(np.linalg.norm(theirs.f_vehicle, axis=1)))
-    per_axis = [math.sqrt(float(np.mean(diff[:, k] ** 2))) for k in range(3)]
-    peak = float(np.linalg.norm(diff, axis=1).max())
-    node_error = float(np.linalg.norm(ours.nodes - theirs.nodes, axis=2).max())
-    record("dynamic_surge", {
+    return {
         "rms_difference_N": rms, "rms_of_moordyn_force_N": scale, "relative_rms": rms / scale,
-        "swing_of_moordyn_force_N": swing, "rms_difference_per_axis_N": per_axis,
-        "peak_difference_N": peak, "max_node_distance_m": node_error,
+        "swing_of_moordyn_force_N": float(np.ptp(np.linalg.norm(theirs.f_vehicle, axis=1))),
+        "rms_difference_per_axis_N": [math.sqrt(float(np.mean(diff[:, k] ** 2))) for k in range(3)],
+        "peak_difference_N": float(np.linalg.norm(diff, axis=1).max()),
+        "max_node_distance_m": float(np.linalg.norm(ours.nodes - theirs.nodes, axis=2).max()),
+    }
+
+
+#: The communication step of the shipped SSP, and the fine step at which
+#: MoorDyn is the reference (its own coupling error, the end jumping to each
+#: newly given position, is gone there: issue 22).
+SHIPPED_STEP, FINE_STEP = 0.02, 0.001
+
+
+def test_the_force_on_a_surging_vehicle_follows_moordyn(fmu_path, tmp_path):
+    line = TetherLine()
+    every = int(round(SHIPPED_STEP / FINE_STEP))
+    run = dict(top=DYNAMIC_TOP, motion=surge, current=DYNAMIC_CURRENT, hold=60.0, duration=24.0)
+    # Both first hold the vehicle end still for 60 s in the current (the
+    # line settles into its bowed shape), then 3 surge periods. MoorDyn at
+    # the fine step is the reference.
+    theirs = every_(run_moordyn(line, **run, folder=tmp_path / "fine", h=FINE_STEP, dtm=1e-4), every)
+    ours = run_fmu(fmu_path, line, **run, h=SHIPPED_STEP)
+    ours_fine = every_(run_fmu(fmu_path, line, **run, h=FINE_STEP), every)
+    # Beside it, both driven at the shipped step with the end jumping at
+    # each communication point (the FMU's coupling = 0, as before issue 22):
+    # MoorDyn at 20 ms against its fine-step self, and against that FMU.
+    theirs_20 = run_moordyn(line, **run, folder=tmp_path / "shipped", h=SHIPPED_STEP, dtm=1e-4)
+    ours_linear = run_fmu(fmu_path, line, **run, h=SHIPPED_STEP, integers={"coupling": 0})
+    figures = {
+        "fmu_20ms_vs_moordyn_1ms": compare(ours, theirs),
+        "fmu_1ms_vs_moordyn_1ms": compare(ours_fine, theirs),
+        "moordyn_20ms_vs_moordyn_1ms": compare(theirs_20, theirs),
+        "fmu_linear_20ms_vs_moordyn_20ms": compare(ours_linear, theirs_20),
+        "fmu_linear_20ms_vs_moordyn_1ms": compare(ours_linear, theirs),
         "fmu_substeps_per_step": ours.substeps, "moordyn_dtM_s": 1e-4,
-    })
-    # The motion matters: the force on the vehicle swings by several N.
-    assert swing > 2.0, f"the surge moved the force by only {swing} N"
-    # Bound = measured + margin: 0.030 N RMS, 0.83 % of MoorDyn's RMS force
-    # (3.59 N) when written, bound 1.2 %; the differences come from the
-    # no-compression clamp of the damping (MoorDyn lets the damping of a
-    # slack segment push: without the clamp, tried by hand, 0.65 %) and the
-    # integrators (symplectic Euler at the stability-sized substep vs
-    # MoorDyn's RK2 at dtM = 1e-4 s).
-    assert rms < 0.012 * scale, f"RMS difference {rms:.4f} N = {rms / scale:.2%} of {scale:.3f} N"
-    # The largest difference at any instant: 0.073 N = 2.0 % of the RMS
-    # force when written, bound 3.5 %.
-    assert peak < 0.035 * scale, f"peak difference {peak:.4f} N = {peak / scale:.2%} of {scale:.3f} N"
-    # The shapes agree too: every node within 12 cm of MoorDyn's at every
-    # instant (measured 7.9 cm, 0.4 % of the length: the nearly neutral
-    # line's shape is held by small forces, -0.023 N/m of wet weight).
-    assert node_error < 0.12, f"a node is {node_error:.3f} m from MoorDyn's"
+    }
+    record("dynamic_surge", figures)
+    # The physics, both at the fine step: bound = measured + margin. When
+    # written (both at 20 ms with the jumping end, before issue 22): 0.030 N
+    # RMS, 0.83 % of MoorDyn's RMS force (3.59 N), bound 1.2 %; the
+    # differences come from the no-compression clamp of the damping
+    # (MoorDyn lets the damping of a slack segment push: without the clamp,
+    # tried by hand, 0.65 %) and the integrators (symplectic Euler at the
+    # stability-sized substep vs MoorDyn's RK2 at dtM = 1e-4 s). The same
+    # scheme at 20 ms keeps that figure (coupling = 0 is the old FMU).
+    for key in ("fmu_1ms_vs_moordyn_1ms", "fmu_linear_20ms_vs_moordyn_20ms"):
+        f = figures[key]
+        rms, scale, peak = f["rms_difference_N"], f["rms_of_moordyn_force_N"], f["peak_difference_N"]
+        # The motion matters: the force on the vehicle swings by several N.
+        assert f["swing_of_moordyn_force_N"] > 2.0, f"{key}: the surge moved the force by only {f}"
+        assert rms < 0.012 * scale, f"{key}: RMS difference {rms:.4f} N = {rms / scale:.2%} of {scale:.3f} N"
+        # The largest difference at any instant: 0.073 N = 2.0 % of the
+        # RMS force when written, bound 3.5 %.
+        assert peak < 0.035 * scale, f"{key}: peak difference {peak:.4f} N = {peak / scale:.2%}"
+        # The shapes agree too: every node within 12 cm of MoorDyn's at
+        # every instant (measured 7.9 cm, 0.4 % of the length: the nearly
+        # neutral line's shape is held by small forces, -0.023 N/m).
+        assert f["max_node_distance_m"] < 0.12, f"{key}: a node is {f['max_node_distance_m']:.3f} m off"
+    # The coupling (issue 22): at the shipped step the FMU gives MoorDyn's
+    # fine-step force within the same 1.2 % (measured 0.81 %), where MoorDyn
+    # driven at that step is 4.2 % off its own fine-step result and the
+    # FMU with the jumping end 4.6 %. (The largest instantaneous difference
+    # at 20 ms, 0.34 N, for us as for MoorDyn at 20 ms, is in the first
+    # 0.12 s: the surge's acceleration steps from 0 to 0.62 m/s^2 at its
+    # start, between two communication points.)
+    ours20 = figures["fmu_20ms_vs_moordyn_1ms"]
+    theirs20 = figures["moordyn_20ms_vs_moordyn_1ms"]
+    assert ours20["relative_rms"] < 0.012, ours20
+    assert ours20["relative_rms"] < 0.25 * theirs20["relative_rms"], (ours20, theirs20)
+    assert figures["fmu_linear_20ms_vs_moordyn_1ms"]["relative_rms"] > 0.02, figures
