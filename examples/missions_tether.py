@@ -110,18 +110,28 @@ def largest_survey(ssp: str, workers: int, grid: list[float], refinements: int) 
             "largest_area_m2": None if lo is None else 60.0 * lo * lo}
 
 
-def taut_phase(ssp: str, steps=(0.02, 0.005), t_from: float = 270.0) -> list[dict]:
-    """The survey flown on past its last waypoint, at two communication steps: the tension at
-    the vehicle once the drifting vehicle has pulled the tether taut (from ``t_from``)."""
+#: The taut phase's runs: (communication step [s], the tether's coupling, what it is).
+TAUT_RUNS = ((0.02, 0, "before issue 22: the end jumps at each communication point"),
+             (0.02, None, "the FMU's default coupling (continuous end paths)"),
+             (0.005, None, "the FMU's default coupling"))
+
+
+def taut_phase(ssp: str, t_from: float = 270.0) -> list[dict]:
+    """The survey flown on past its last waypoint, at the shipped step with the coupling before
+    issue 22 and with the default, and at a short step: the tension at the vehicle once the
+    drifting vehicle has pulled the tether taut (from ``t_from``)."""
     import dataclasses
 
     out = []
-    for h in steps:
+    for h, coupling, what in TAUT_RUNS:
         m = dataclasses.replace(ms.TETHER_MISSIONS["survey"], step_size=h)
-        ten = ms.run_with_tether(m, ssp)
+        values = ms.tether_start_values(m)
+        if coupling is not None:
+            values["tether"]["coupling"] = coupling
+        ten = closed_loop.simulate(ssp, start_values=values, stop_time=m.stop_time, step_size=h)
         late = ten[ten["time"] >= t_from]["tension_vehicle"].to_numpy()
-        out.append({"step_s": h, "mean_N": float(late.mean()), "std_N": float(late.std()),
-                    "max_N": float(late.max())})
+        out.append({"step_s": h, "what": what, "mean_N": float(late.mean()),
+                    "std_N": float(late.std()), "max_N": float(late.max())})
     return out
 
 
@@ -211,16 +221,16 @@ def report(results: dict, search: dict | None, imgs: tuple[str, str], taut: list
              "the mission (the survey's last waypoint).", "",
              "After the survey's last waypoint the controller stops and the vehicle drifts with the "
              "current until the tether is taut (about 265 s), then hangs on it. A taut cable is a "
-             "stiff spring (EA/L = 2.5 kN/m against ~8 kg of vehicle and added mass: period about "
-             "0.36 s), and the Jacobi exchange holds its force for a whole communication step, so "
-             "at 20 ms the coupling chatters. The same flight from 270 s:", "",
-             "| communication step | tension mean [N] | standard deviation [N] | max [N] |",
-             "|---|---|---|---|"] + [
-             f"| {r['step_s'] * 1000:g} ms | {r['mean_N']:.3g} | {r['std_N']:.3g} | {r['max_N']:.3g} |"
-             for r in taut] + ["",
-             "The mean (the current's drag on vehicle and cable) is the same; the oscillation is "
-             "the explicit coupling's, and goes away at 5 ms: fly taut-tether phases with a shorter "
-             "communication step.", "",
+             "stiff spring (EA/L = 2.5 kN/m against ~6 kg of vehicle and added mass: period about "
+             "0.3 s). Before issue 22 the cable's end jumped to each newly given position and the "
+             "coupling chattered at 20 ms; the continuous end paths (\"Coupling\" above) give the "
+             "short step's tension. The same flight from 270 s:", "",
+             "| communication step | tether coupling | tension mean [N] | standard deviation [N] | max [N] |",
+             "|---|---|---|---|---|"] + [
+             f"| {r['step_s'] * 1000:g} ms | {r['what']} | {r['mean_N']:.4g} | {r['std_N']:.3g} | "
+             f"{r['max_N']:.4g} |" for r in taut] + ["",
+             "The mean (the current's drag on vehicle and cable) is the same; the oscillation was "
+             "the explicit coupling's.", "",
              f"![Tethered and free missions, tension]({imgs[0]})", "",
              f"![Side view of the cable during the survey]({imgs[1]})", ""]
     for name, r in results.items():

@@ -4,7 +4,8 @@ dist/rov_closed_loop_tether.ssp (plant + controller + tether FMU) in a 0.2 m/s c
 * fmpy and libcosim give the same tables, bit for bit;
 * the tether acts on the plant as a force at the stern: the plant's F_ext_* inputs are the
   tether's outputs one step earlier, and the cable's vehicle end follows the plant's
-  attachment point one step later (the Jacobi exchange);
+  attachment point one step later (the Jacobi exchange), on the tether's prediction from the
+  plant's last three velocities (issue 22);
 * physics: the cable's drag and weight are work the thrusters must do on top of the free
   vehicle's, so the tethered vehicle spends more thrust energy on the same mission; the
   tension stays far below the tether's breaking load.
@@ -57,11 +58,19 @@ def test_the_cable_end_follows_the_attachment_point_one_step_late(flights, name)
     t = flights[name]["fmpy"]
     h = ms.TETHER_MISSIONS[name].step_size
     # node_20 is the vehicle end of the default 20-segment line. Over the step from t_k the
-    # tether moves it from the plant's att_* read at t_k with the velocity att_v* read then:
-    # at t_k+1 it is att(t_k) + h att_v(t_k), to round-off.
+    # tether moves it to its prediction of the end at t_k+1 (docs/tether.md, eq. 14): from the
+    # plant's att_* and att_v* read at t_k, with the acceleration and jerk of the quadratic
+    # through the velocities read at t_k, t_k-1, t_k-2 (the last difference of velocities at
+    # the first step, nothing before), to round-off.
     for c, v in zip("ned", ("att_vn", "att_ve", "att_vd")):
-        predicted = t[f"att_{c}"].to_numpy()[:-1] + h * t[v].to_numpy()[:-1]
-        assert np.max(np.abs(t[f"node_20_{c}"].to_numpy()[1:] - predicted)) < 1e-12
+        x, u = t[f"att_{c}"].to_numpy(), t[v].to_numpy()
+        d1 = np.diff(u, prepend=u[0]) / h  # (u_k - u_k-1) / h, 0 at k = 0
+        d0 = np.concatenate([[0.0], d1[:-1]])
+        jerk = (d1 - d0) / h
+        jerk[:2] = 0.0
+        acc = d1 + 0.5 * h * jerk
+        predicted = x + h * u + 0.5 * h * h * acc + h**3 / 6.0 * jerk
+        assert np.max(np.abs(t[f"node_20_{c}"].to_numpy()[1:] - predicted[:-1])) < 1e-12
     # the attachment point is the stern: 0.2 m behind CO along the body x axis
     arm = np.sqrt((t["att_n"] - t["x"]) ** 2 + (t["att_e"] - t["y"]) ** 2 + (t["att_d"] - t["z"]) ** 2)
     assert np.max(np.abs(arm - 0.2)) < 1e-12
