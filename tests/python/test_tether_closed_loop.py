@@ -69,3 +69,46 @@ def test_the_taut_tether_at_20_ms_gives_the_2_ms_tension(fmus):
     assert abs(shipped["mean_N"] - fine["mean_N"]) <= 0.01 * fine["mean_N"], (shipped, fine)
     # What issue 22 reported: the jumping end chatters at 20 ms.
     assert others["linear_20ms"]["std_N"] > 1.0, others["linear_20ms"]
+
+
+def plant_and_tether_ssp(tmp: Path) -> Path:
+    """ssp/SystemStructure_tether.ssd without the controller (the plant without thrust on the
+    tether), packed with dist/'s plant and tether FMUs. (Edited as text: libcosim refuses the
+    SSD as ElementTree writes it back.)"""
+    import re
+
+    from amc_rov.closed_loop import pack_ssp
+
+    text = (REPO / "ssp" / "SystemStructure_tether.ssd").read_text()
+    text, removed = re.subn(r'\s*<ssd:Component name="controller".*?</ssd:Component>', "", text,
+                            flags=re.S)
+    assert removed == 1
+    text = "\n".join(line for line in text.splitlines()
+                     if not ("<ssd:Connection " in line and '"controller"' in line))
+    ssd = tmp / "SystemStructure.ssd"
+    ssd.write_text(text)
+    return pack_ssp(ssd, {"resources/amc_rov_iv.fmu": PLANT, "resources/amc_rov_tether.fmu": TETHER},
+                    tmp / "plant_tether.ssp")
+
+
+@pytest.mark.parametrize("backend", ["fmpy", "libcosim"])
+def test_the_taut_tether_at_20_ms_in_the_projects_master_and_libcosim(fmus, tmp_path, backend):
+    from amc_rov.closed_loop import simulate
+
+    ssp = plant_and_tether_ssp(tmp_path)
+    current = dict(zip(("current_n", "current_e", "current_d"), CURRENT))
+    values = {"plant": {"x": 1.0, "y": 0.0, "z": 2.0, **current}, "tether": {**LINE, **current}}
+    tension = {}
+    for h in (0.002, 0.02):
+        table = simulate(ssp, backend=backend, start_values=values, stop_time=STOP, step_size=h)
+        late = table[table["time"] >= STEADY_FROM - 1e-9]["tension_vehicle"].to_numpy()
+        tension[h] = (float(late.mean()), float(late.std()))
+    record = OUT / "closed_loop.json"
+    data = json.loads(record.read_text()) if record.exists() else {}
+    data[f"ssp_{backend}"] = {f"{h * 1e3:g}ms": {"mean_N": m, "std_N": s} for h, (m, s) in tension.items()}
+    OUT.mkdir(parents=True, exist_ok=True)
+    record.write_text(json.dumps(data, indent=2, sort_keys=True))
+    (m2, s2), (m20, s20) = tension[0.002], tension[0.02]
+    assert m2 > 5.0, tension
+    assert s20 <= 2.0 * s2 + 0.05, tension
+    assert abs(m20 - m2) <= 0.01 * m2, tension
