@@ -68,7 +68,7 @@ REAL_PARAMETERS = [
 INTEGER_PARAMETERS = [
     ("segments", 301, f"Number of segments N (1..{MAX_SEGMENTS}); nodes 0..N", 20),
     ("seabed_contact", 302, "Seabed contact: 0 = off (default), 1 = on", 0),
-    ("coupling", 303, "End paths over a communication step: 0 = from the given position at the given constant velocity (before issue 22); continuous (C1 across communication points: the cubic from where the end node is to the prediction from the input history): 1 = quadratic extrapolation (acceleration from the last two velocities), 2 = cubic extrapolation (acceleration and jerk from the last three velocities; default)", 2),
+    ("coupling", 303, "End paths over a communication step: 0 = from the given position at the given constant velocity (before issue 22); continuous (C1 across communication points: the cubic from where the end node is to the prediction from the input history): 1 = quadratic extrapolation (acceleration from the last two velocities), 2 = cubic extrapolation (acceleration and jerk from the last three velocities; default), 3 = quadratic with the acceleration of the cubic through the last two given positions and velocities", 2),
     ("force_output", 304, "Force in F_ext: 0 = instantaneous at the communication point (default; the same as F_end), 1 = mean over the last step, 2 = mean over the next step predicted by linear extrapolation of the end force (both chatter on a taut tether at 20 ms: docs/tether.md)", 0),
 ]
 UNITS = ["m", "m/s", "N", "N.s", "kg/m", "kg/m3", "m/s2", "Pa/m", "Pa.s/m"]

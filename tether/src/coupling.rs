@@ -44,7 +44,9 @@ use crate::line::{EndPath, Ends, Line, Vec3};
 pub const JUMP_RESHAPE: f64 = 0.1;
 
 /// The length of [`Coupling::encode`]'s state.
-pub const STATE_LEN: usize = 20;
+pub const STATE_LEN: usize = 2 * ENTRY_LEN + 4;
+/// The numbers of one history entry in [`Coupling::encode`]'s state.
+const ENTRY_LEN: usize = 14;
 
 /// The path of the end nodes over a step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,8 +60,11 @@ pub enum Path {
     /// `coupling = 1`).
     Quadratic,
     /// C¹ as [`Path::Quadratic`], the acceleration and jerk from the last
-    /// three velocities (third order, `coupling = 2`, the default).
+    /// three velocities (third order, `coupling = 2`).
     Cubic,
+    /// C¹ as [`Path::Quadratic`], the acceleration of the cubic through the
+    /// last two given positions and velocities (`coupling = 3`).
+    Hermite,
 }
 
 /// The force given to the vehicle (`F_ext_*`).
@@ -96,31 +101,68 @@ pub struct Coupling {
 /// length of the step that started there.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Given {
-    vehicle: Vec3,
-    top: Vec3,
+    vehicle: EndState,
+    top: EndState,
     h: f64,
 }
 
+/// An end's position and velocity given at a communication point.
+type EndState = (Vec3, Vec3);
+
+/// How far the mean velocity over the last step (its chord) may be from the
+/// mean of the velocities given at its ends, relative to their difference,
+/// for [`Path::Hermite`] to trust the positions (for a constant
+/// acceleration they are equal; for a smooth motion `h² |jerk| / 12` apart).
+pub const CONSISTENCY: f64 = 0.5;
+/// The same, absolute \[m/s\] (a motion with no acceleration).
+pub const CONSISTENCY_FLOOR: f64 = 1e-3;
+
 /// The acceleration and jerk an end is extrapolated with at a
-/// communication point (eq. 14), from its velocity `now` there and the
-/// velocities given at the last two communication points `history` (the
-/// last first, with the lengths of the steps since): for [`Path::Cubic`]
-/// the derivatives at `now` of the quadratic through the three velocities
-/// (Newton's divided differences; exact for a cubic motion), for
-/// [`Path::Quadratic`] (or with one velocity of history) the last
-/// difference of velocities and no jerk, for [`Path::Linear`] (or no
-/// history) none. Only velocities are extrapolated: a position jump, or a
-/// position given without its velocity, moves no prediction.
-pub fn extrapolation(path: Path, now: Vec3, history: [Option<(Vec3, f64)>; 2]) -> (Vec3, Vec3) {
+/// communication point (eq. 14), from its position and velocity `now`
+/// there and those given at the last two communication points `history`
+/// (the last first, with the lengths of the steps since):
+///
+/// * [`Path::Hermite`]: the acceleration at its end of the cubic through
+///   the last step's two given positions and velocities (exact for a
+///   motion whose acceleration is linear over the step; one step only, so
+///   a thrust changed at the last communication point but one does not
+///   enter), no jerk; when the positions do not fit the velocities
+///   ([`CONSISTENCY`]: a position jump, a position given without its
+///   velocity), as [`Path::Quadratic`];
+/// * [`Path::Quadratic`] (or with one entry of history for
+///   [`Path::Cubic`]): the last difference of velocities, no jerk;
+/// * [`Path::Cubic`]: the derivatives at `now` of the quadratic through the
+///   last three velocities (Newton's divided differences; exact for a cubic
+///   motion);
+/// * [`Path::Linear`] (or no history): none.
+pub fn extrapolation(
+    path: Path,
+    now: EndState,
+    history: [Option<(EndState, f64)>; 2],
+) -> (Vec3, Vec3) {
     let zero = ([0.0; 3], [0.0; 3]);
     let difference = |a: Vec3, b: Vec3, h: f64| scale(sub(a, b), 1.0 / h);
+    let length = |a: Vec3| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
     match (path, history) {
         (Path::Linear, _) | (_, [None, _]) => zero,
-        (Path::Quadratic, [Some((v1, h1)), _]) | (Path::Cubic, [Some((v1, h1)), None]) => {
-            (difference(now, v1, h1), [0.0; 3])
+        (Path::Hermite, [Some(((x0, v0), h0)), _]) => {
+            let chord = difference(now.0, x0, h0);
+            let mean = scale(add(v0, now.1), 0.5);
+            let change = sub(now.1, v0);
+            if length(sub(chord, mean)) <= CONSISTENCY * length(change) + CONSISTENCY_FLOOR {
+                let mut a = [0.0; 3];
+                for k in 0..3 {
+                    a[k] = (2.0 * v0[k] + 4.0 * now.1[k] - 6.0 * chord[k]) / h0;
+                }
+                (a, [0.0; 3])
+            } else {
+                (difference(now.1, v0, h0), [0.0; 3])
+            }
         }
-        (Path::Cubic, [Some((v1, h1)), Some((v2, h2))]) => {
-            let d1 = difference(now, v1, h1);
+        (Path::Quadratic, [Some(((_, v1), h1)), _])
+        | (Path::Cubic, [Some(((_, v1), h1)), None]) => (difference(now.1, v1, h1), [0.0; 3]),
+        (Path::Cubic, [Some(((_, v1), h1)), Some(((_, v2), h2))]) => {
+            let d1 = difference(now.1, v1, h1);
             let d0 = difference(v1, v2, h2);
             let jerk = scale(sub(d1, d0), 2.0 / (h1 + h2));
             (add(d1, scale(jerk, 0.5 * h1)), jerk)
@@ -255,11 +297,16 @@ impl Coupling {
                 EndPath::linear(ends.top, ends.top_velocity),
                 EndPath::linear(ends.vehicle, ends.vehicle_velocity),
             ),
-            Path::Quadratic | Path::Cubic => {
+            Path::Quadratic | Path::Cubic | Path::Hermite => {
                 let past =
-                    |end: fn(&Given) -> Vec3| self.history.map(|g| g.map(|g| (end(&g), g.h)));
-                let (ta, tj) = extrapolation(self.path, ends.top_velocity, past(|g| g.top));
-                let (va, vj) = extrapolation(self.path, ends.vehicle_velocity, past(|g| g.vehicle));
+                    |end: fn(&Given) -> EndState| self.history.map(|g| g.map(|g| (end(&g), g.h)));
+                let (ta, tj) =
+                    extrapolation(self.path, (ends.top, ends.top_velocity), past(|g| g.top));
+                let (va, vj) = extrapolation(
+                    self.path,
+                    (ends.vehicle, ends.vehicle_velocity),
+                    past(|g| g.vehicle),
+                );
                 let (top_to, top_to_velocity) =
                     predicted_end(ends.top, ends.top_velocity, ta, tj, h);
                 let (vehicle_to, vehicle_to_velocity) =
@@ -279,8 +326,8 @@ impl Coupling {
         line.advance_stable_along(&top, &vehicle, current, h)?;
         self.history = [
             Some(Given {
-                vehicle: ends.vehicle_velocity,
-                top: ends.top_velocity,
+                vehicle: (ends.vehicle, ends.vehicle_velocity),
+                top: (ends.top, ends.top_velocity),
                 h,
             }),
             self.history[0],
@@ -290,20 +337,22 @@ impl Coupling {
     }
 
     /// The state to serialize: per history entry a flag, both ends'
-    /// velocities and the step, then the held force and the re-shape
-    /// count, [`STATE_LEN`] numbers.
+    /// positions and velocities and the step, then the held force and the
+    /// re-shape count, [`STATE_LEN`] numbers.
     pub fn encode(&self) -> [f64; STATE_LEN] {
         let mut out = [0.0; STATE_LEN];
-        for (g, at) in self.history.iter().zip([0, 8]) {
+        for (g, at) in self.history.iter().zip([0, ENTRY_LEN]) {
             if let Some(g) = g {
                 out[at] = 1.0;
-                out[at + 1..at + 4].copy_from_slice(&g.vehicle);
-                out[at + 4..at + 7].copy_from_slice(&g.top);
-                out[at + 7] = g.h;
+                out[at + 1..at + 4].copy_from_slice(&g.vehicle.0);
+                out[at + 4..at + 7].copy_from_slice(&g.vehicle.1);
+                out[at + 7..at + 10].copy_from_slice(&g.top.0);
+                out[at + 10..at + 13].copy_from_slice(&g.top.1);
+                out[at + 13] = g.h;
             }
         }
-        out[16..19].copy_from_slice(&self.held);
-        out[19] = f64::from(self.reshapes);
+        out[2 * ENTRY_LEN..2 * ENTRY_LEN + 3].copy_from_slice(&self.held);
+        out[2 * ENTRY_LEN + 3] = f64::from(self.reshapes);
         out
     }
 
@@ -313,13 +362,13 @@ impl Coupling {
             return Err("the serialized coupling state holds a non-finite value".into());
         }
         let triple = |at: usize| [v[at], v[at + 1], v[at + 2]];
-        for (slot, at) in self.history.iter_mut().zip([0, 8]) {
+        for (slot, at) in self.history.iter_mut().zip([0, ENTRY_LEN]) {
             *slot = match v[at] {
                 0.0 => None,
                 1.0 => Some(Given {
-                    vehicle: triple(at + 1),
-                    top: triple(at + 4),
-                    h: v[at + 7],
+                    vehicle: (triple(at + 1), triple(at + 4)),
+                    top: (triple(at + 7), triple(at + 10)),
+                    h: v[at + 13],
                 }),
                 other => {
                     return Err(format!(
@@ -331,14 +380,68 @@ impl Coupling {
         if self.history[0].is_none() && self.history[1].is_some() {
             return Err("the serialized coupling history has a gap".into());
         }
-        self.held = triple(16);
-        if !(v[19] >= 0.0 && v[19].fract() == 0.0 && v[19] <= f64::from(u32::MAX)) {
+        self.held = triple(2 * ENTRY_LEN);
+        let count = v[2 * ENTRY_LEN + 3];
+        if !(count >= 0.0 && count.fract() == 0.0 && count <= f64::from(u32::MAX)) {
             return Err(format!(
-                "the serialized state holds {} where the re-shape count belongs",
-                v[19]
+                "the serialized state holds {count} where the re-shape count belongs"
             ));
         }
-        self.reshapes = v[19] as u32;
+        self.reshapes = count as u32;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// A cubic motion x = c t³ (per axis c = 1, −2, 0.5) and its velocity.
+    fn cubic(t: f64) -> EndState {
+        let c = [1.0, -2.0, 0.5];
+        (c.map(|c| c * t * t * t), c.map(|c| 3.0 * c * t * t))
+    }
+
+    #[test]
+    fn the_cubic_and_hermite_extrapolations_are_exact_for_a_cubic_motion() {
+        let (h, t) = (0.02, 1.3);
+        let history = [Some((cubic(t - h), h)), Some((cubic(t - 2.0 * h), h))];
+        let c = [1.0, -2.0, 0.5];
+        for path in [Path::Cubic, Path::Hermite] {
+            let (a, j) = extrapolation(path, cubic(t), history);
+            for k in 0..3 {
+                assert!((a[k] - 6.0 * c[k] * t).abs() < 1e-9, "{path:?} a {a:?}");
+            }
+            if path == Path::Cubic {
+                for k in 0..3 {
+                    assert!((j[k] - 6.0 * c[k]).abs() < 1e-6, "j {j:?}");
+                }
+                let (p, v) = predicted_end(cubic(t).0, cubic(t).1, a, j, h);
+                for k in 0..3 {
+                    assert!((p[k] - cubic(t + h).0[k]).abs() < 1e-12);
+                    assert!((v[k] - cubic(t + h).1[k]).abs() < 1e-10);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_position_jump_with_zero_velocities_moves_no_prediction() {
+        // 5 cm in one step with both velocities 0 (a jump, or positions
+        // given without their velocities): the positions do not fit the
+        // velocities, so no mode extrapolates an acceleration from them.
+        let now = ([12.05, 0.0, 8.0], [0.0; 3]);
+        let before = (([12.0, 0.0, 8.0], [0.0; 3]), 0.02);
+        for path in [Path::Linear, Path::Quadratic, Path::Cubic, Path::Hermite] {
+            let (a, j) = extrapolation(path, now, [Some(before), Some(before)]);
+            assert_eq!((a, j), ([0.0; 3], [0.0; 3]), "{path:?}");
+        }
+    }
+
+    #[test]
+    fn the_held_force_is_the_next_steps_mean_of_a_linear_force() {
+        // F(t) = 2 + 3 t over steps of 1: F(0) = 2, F(1) = 5, mean over [1, 2] = 6.5.
+        assert_eq!(held_force([2.0; 3], [5.0; 3]), [6.5; 3]);
     }
 }

@@ -172,9 +172,10 @@ impl TetherFmu {
             0 => EndPaths::Linear,
             1 => EndPaths::Quadratic,
             2 => EndPaths::Cubic,
+            3 => EndPaths::Hermite,
             other => {
                 return Err(format!(
-                    "coupling = {other} must be 0 (linear end paths), 1 (continuous, quadratic extrapolation) or 2 (continuous, cubic)"
+                    "coupling = {other} must be 0 (linear end paths), 1 (continuous, quadratic extrapolation), 2 (continuous, cubic) or 3 (continuous, Hermite acceleration)"
                 ))
             }
         };

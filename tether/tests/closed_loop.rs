@@ -134,7 +134,7 @@ fn the_taut_tether_gives_the_fine_step_tension_at_the_shipped_step() {
     // paths (before issue 22), cubic paths with the step mean and with the
     // held force, quadratic paths, and the default (cubic, instantaneous).
     let mut at20 = Vec::new();
-    for (coupling, output) in [(0, 0), (2, 1), (2, 2), (1, 0), (2, 0)] {
+    for (coupling, output) in [(0, 0), (2, 1), (2, 2), (1, 0), (2, 0), (3, 0)] {
         let (mean, std) = drift(0.02, coupling, output);
         println!(
             "20 ms, coupling {coupling}, force_output {output}: tension {mean:.4} ± {std:.4} N"

@@ -201,7 +201,12 @@ const FINE: f64 = 0.0005;
 /// The couplings compared: `coupling` = 0 (linear end paths, before issue
 /// 22), 1 (continuous, quadratic extrapolation), 2 (continuous, cubic: the
 /// default).
-const COUPLINGS: [(i32, &str); 3] = [(0, "linear"), (1, "quadratic"), (2, "cubic")];
+const COUPLINGS: [(i32, &str); 4] = [
+    (0, "linear"),
+    (1, "quadratic"),
+    (2, "cubic"),
+    (3, "hermite"),
+];
 
 /// The converged result: the default coupling at [`FINE`], checked against
 /// twice that step (within 0.05 % RMS, a twentieth of the tightest bound).

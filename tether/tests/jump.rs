@@ -64,7 +64,7 @@ fn a_24_m_jump_re_shapes_the_line_and_the_run_goes_on() {
     };
     let err = line.advance_stable(&jumped, CURRENT, 0.02).unwrap_err();
     assert!(err.contains("non-finite"), "{err}");
-    for coupling in [0, 1, 2] {
+    for coupling in [0, 1, 2, 3] {
         let mut fmu = initialized(coupling);
         for (k, r) in ATT.into_iter().enumerate() {
             fmu.set_real(r, to[k]).unwrap();
