@@ -6,10 +6,11 @@
 //! model description and the binary agree on every variable; the calling
 //! sequence, NULL pointers, unknown value references, non-finite values,
 //! fixed parameters after initialization, bad waypoints and bad gains are
-//! refused with a log line that names the problem, leaving the instance
-//! unchanged and usable; FMU states round-trip (also serialized, across
-//! instances) and corrupt ones are refused; a long random call sequence
-//! never crashes the host.
+//! refused with a log line that names the problem, leaving every value
+//! unchanged and the instance in state Error (FMI 2.0.4 §2.1.3), from which
+//! fmi2Reset or fmi2SetFMUstate make it usable again; FMU states round-trip
+//! (also serialized, across instances) and corrupt ones are refused; a long
+//! random call sequence never crashes the host.
 //!
 //! Build the library first: `cargo build --release -p amc_rov_pid` for
 //! `cargo test --release`.
@@ -33,6 +34,37 @@ fn assert_error(fmu: &Fmu, parts: &[&str]) {
         "no error log containing {parts:?}; the log holds {:#?}",
         fmu.importer.entries()
     );
+}
+
+/// The instance is in state Error after a refusal: the log says so, and
+/// the next step is refused naming the state, changing nothing.
+fn assert_in_error_state(fmu: &Fmu) {
+    assert_error(fmu, &["the instance is now in state Error"]);
+    let before = fmu
+        .fingerprint()
+        .expect("fmi2GetFMUstate works in state Error");
+    let seen = fmu.importer.entries().len();
+    assert_eq!(fmu.step(0.0, 0.02), ERROR, "a step in state Error");
+    let new = &fmu.importer.entries()[seen..];
+    assert!(
+        new.iter().any(|e| e.status == ERROR
+            && e.message
+                .contains("fmi2DoStep must not be called in state Error")),
+        "the step was not refused for state Error: {new:#?}"
+    );
+    assert_eq!(
+        fmu.fingerprint(),
+        Some(before),
+        "a refused step changed the instance"
+    );
+}
+
+/// Everything an FMU state of the controller records except the envelope
+/// (header with the calling-sequence state, checksum): what a refusal must
+/// leave unchanged even though it moves the instance to state Error.
+fn body(fingerprint: &[u8]) -> &[u8] {
+    const HEADER: usize = 20;
+    &fingerprint[HEADER..fingerprint.len() - 4]
 }
 
 fn value(fmu: &Fmu, name: &str) -> f64 {
@@ -130,6 +162,8 @@ fn the_model_description_and_the_binary_agree_on_every_variable() {
 fn causality_and_variability_are_enforced_after_initialization() {
     let fmu = Fmu::new("access");
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
     for v in variables() {
         let status = match v.kind.as_str() {
             "Real" => {
@@ -152,8 +186,11 @@ fn causality_and_variability_are_enforced_after_initialization() {
         );
         if !settable {
             assert_error(&fmu, &[&v.name]);
+            assert_in_error_state(&fmu);
+            assert_eq!(fmu.set_state(initialized), OK, "{}", v.name);
         }
     }
+    assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
 #[test]
@@ -161,63 +198,141 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
     let fmu = Fmu::new("sequence");
     assert_eq!(fmu.step(0.0, 0.02), ERROR);
     assert_error(&fmu, &["fmi2DoStep", "Instantiated"]);
+    assert_in_error_state(&fmu);
+    // fmi2Reset goes back to Instantiated.
+    assert_eq!(fmu.reset(), OK);
     let (status, _) = fmu.get(&[vr("u1")]);
     assert_eq!(status, ERROR);
+    assert_error(&fmu, &["fmi2GetReal", "Instantiated"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.reset(), OK);
     assert_eq!(fmu.exit(), ERROR);
-    assert_error(&fmu, &["fmi2ExitInitializationMode"]);
+    assert_error(&fmu, &["fmi2ExitInitializationMode", "Instantiated"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.reset(), OK);
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
+    fmu.importer.clear();
     assert_eq!(fmu.setup(0.0, None), ERROR);
+    assert_error(&fmu, &["fmi2SetupExperiment"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
 
     let api = api();
     let one = vr("x");
     let mut v = 0.0;
+    fmu.importer.clear();
     // SAFETY: NULL instance and NULL arrays are the arguments under test;
     // the other pointers are valid for one element.
     unsafe {
         assert_eq!((api.do_step)(null_mut(), 0.0, 0.02, TRUE), ERROR);
         assert_eq!((api.get_real)(null_mut(), &one, 1, &mut v), ERROR);
         (api.free_instance)(null_mut());
+    }
+    // A NULL instance reaches no instance: this one is still usable.
+    assert!(
+        fmu.importer.entries().is_empty(),
+        "{:#?}",
+        fmu.importer.entries()
+    );
+    assert_eq!(feed(&fmu, 0.0, 0.02, measurement(0)), OK);
+    assert_eq!(fmu.set_state(initialized), OK);
+    // SAFETY: as above.
+    unsafe {
         assert_eq!((api.get_real)(fmu.c, null(), 1, &mut v), ERROR);
-        assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
-        assert_eq!((api.get_real)(fmu.c, null(), 0, null_mut()), OK);
     }
     assert_error(&fmu, &["fmi2GetReal", "NULL"]);
-    // Still usable.
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
+    fmu.importer.clear();
+    // SAFETY: as above.
+    unsafe {
+        assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
+    }
+    assert_error(&fmu, &["fmi2SetReal", "NULL"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
+    // SAFETY: no element is read or written.
+    unsafe {
+        assert_eq!((api.get_real)(fmu.c, null(), 0, null_mut()), OK);
+    }
+    // Usable again after fmi2SetFMUstate.
     assert_eq!(feed(&fmu, 0.0, 0.02, measurement(0)), OK);
+    assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
 #[test]
 fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged() {
     let fmu = Fmu::new("values");
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
     assert_eq!(fmu.set(&[vr("z_ref"), 9999], &[2.0, 1.0]), ERROR);
     assert_error(&fmu, &["fmi2SetReal", "9999"]);
     assert_eq!(value(&fmu, "z_ref"), 0.0, "a refused call set z_ref");
+    assert_in_error_state(&fmu);
+    let kp_z = value(&fmu, "Kp_z");
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-        assert_eq!(fmu.set(&[vr("psi")], &[bad]), ERROR);
-        assert_eq!(fmu.set(&[vr("Kp_z")], &[bad]), ERROR);
+        for name in ["psi", "Kp_z"] {
+            assert_eq!(fmu.set_state(initialized), OK);
+            fmu.importer.clear();
+            assert_eq!(fmu.set(&[vr(name)], &[bad]), ERROR, "{name} = {bad}");
+            assert_error(&fmu, &["fmi2SetReal", name]);
+            if bad.is_nan() {
+                assert_error(&fmu, &["fmi2SetReal", name, "NaN"]);
+            }
+            assert_in_error_state(&fmu);
+        }
     }
-    assert_error(&fmu, &["fmi2SetReal", "psi", "NaN"]);
     assert_eq!(value(&fmu, "psi"), 0.0);
+    assert_eq!(value(&fmu, "Kp_z"), kp_z);
+    assert_eq!(fmu.set_state(initialized), OK);
     let mut flag = 0;
     // SAFETY: `flag` is writable; the vr is the argument under test.
     let status = unsafe { (api().get_boolean)(fmu.c, &vr("x"), 1, &mut flag) };
     assert_eq!(status, ERROR, "there are no Boolean variables");
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
 #[test]
 fn invalid_gains_are_refused_naming_the_parameter() {
-    // Before initialization: refused at fmi2ExitInitializationMode, fixable.
+    // Outside its declared range [0, 1e6]: refused at once, value kept.
+    let fmu = Fmu::new("range");
+    assert_eq!(fmu.set(&[vr("Kp_z")], &[-1.0]), ERROR);
+    assert_error(
+        &fmu,
+        &[
+            "fmi2SetReal",
+            "Kp_z = -1 is outside its range [0, 1000000]",
+            "the previous value is kept",
+        ],
+    );
+    assert_eq!(value(&fmu, "Kp_z"), start("Kp_z"));
+    assert_in_error_state(&fmu);
+
+    // In its range but invalid (u_max = 0): refused at
+    // fmi2ExitInitializationMode, fixable.
     let fmu = Fmu::new("gains");
-    assert_eq!(fmu.set(&[vr("Kp_z")], &[-1.0]), OK);
+    assert_eq!(fmu.set(&[vr("u_max")], &[0.0]), OK);
     assert_eq!(fmu.setup(0.0, None), OK);
     assert_eq!(fmu.enter(), OK);
+    let mut entered = null_mut();
+    assert_eq!(fmu.get_state(&mut entered), OK);
     assert_eq!(fmu.exit(), ERROR);
-    assert_error(&fmu, &["fmi2ExitInitializationMode", "Kp_z"]);
-    assert_eq!(fmu.set(&[vr("Kp_z")], &[30.0]), OK);
+    assert_error(&fmu, &["fmi2ExitInitializationMode", "u_max"]);
+    assert_in_error_state(&fmu);
+    // Back in initialization mode with the state saved there, fixable.
+    assert_eq!(fmu.set_state(entered), OK);
+    assert_eq!(value(&fmu, "u_max"), 0.0);
+    assert_eq!(fmu.set(&[vr("u_max")], &[12.0]), OK);
     assert_eq!(fmu.exit(), OK);
+    assert_eq!(fmu.free_state(&mut entered), OK);
 
     // After initialization: tunable, but refused atomically if invalid.
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
     fmu.importer.clear();
     let names = ["Kp_psi", "u_max"];
     let before: Vec<f64> = names.iter().map(|n| value(&fmu, n)).collect();
@@ -228,13 +343,16 @@ fn invalid_gains_are_refused_naming_the_parameter() {
         after, before,
         "a refused change of two gains applied one of them"
     );
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
+    assert_eq!(fmu.free_state(&mut initialized), OK);
     assert_eq!(fmu.set(&vrs(&names), &[3.0, 10.0]), OK);
     assert_eq!(value(&fmu, "u_max"), 10.0);
 }
 
 #[test]
 fn bad_guidance_settings_are_refused_at_initialization_naming_the_problem() {
-    let cases: [(i32, &str, &str, &[&str]); 5] = [
+    let cases: [(i32, &str, &str, &[&str]); 4] = [
         (1, "", "", &["guidance = 1 needs waypoints"]),
         (1, "0,0,1;5,abc,1", "", &["waypoint 2", "abc"]),
         (1, "0,0", "", &["waypoint 1", "2 coordinates"]),
@@ -244,7 +362,6 @@ fn bad_guidance_settings_are_refused_at_initialization_naming_the_problem() {
             "no_such_file.csv",
             &["waypoints_file", "no_such_file.csv"],
         ),
-        (2, "", "", &["guidance = 2"]),
     ];
     for (guidance, waypoints, file, parts) in cases {
         let fmu = Fmu::new("guidance");
@@ -253,13 +370,36 @@ fn bad_guidance_settings_are_refused_at_initialization_naming_the_problem() {
         assert_eq!(fmu.set_str(vr("waypoints_file"), Some(&cstr(file))), OK);
         assert_eq!(fmu.setup(0.0, None), OK);
         assert_eq!(fmu.enter(), OK);
+        let mut entered = null_mut();
+        assert_eq!(fmu.get_state(&mut entered), OK);
         assert_eq!(fmu.exit(), ERROR, "{parts:?}");
         assert_error(&fmu, parts);
-        // Fixable in initialization mode.
+        assert_in_error_state(&fmu);
+        // Fixable in initialization mode, restored with fmi2SetFMUstate.
+        assert_eq!(fmu.set_state(entered), OK, "{parts:?}");
         assert_eq!(fmu.set_int(vr("guidance"), 1), OK);
         assert_eq!(fmu.set_str(vr("waypoints"), Some(&cstr("1,0,1"))), OK);
         assert_eq!(fmu.exit(), OK, "{parts:?}");
+        assert_eq!(fmu.free_state(&mut entered), OK);
     }
+    // guidance = 2 is outside the declared range [0, 1]: refused at once by
+    // fmi2SetInteger (before: at fmi2ExitInitializationMode), value kept.
+    let fmu = Fmu::new("guidance 2");
+    assert_eq!(fmu.set_int(vr("guidance"), 2), ERROR);
+    assert_error(
+        &fmu,
+        &[
+            "fmi2SetInteger",
+            "guidance = 2 is outside its range [0, 1]",
+            "the previous value is kept",
+        ],
+    );
+    assert_eq!(fmu.get_int(vr("guidance")), (OK, 0));
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.reset(), OK);
+    assert_eq!(fmu.set_int(vr("guidance"), 1), OK);
+    assert_eq!(fmu.set_str(vr("waypoints"), Some(&cstr("1,0,1"))), OK);
+    fmu.initialize();
     let fmu = Fmu::new("null string");
     assert_eq!(fmu.set_str(vr("waypoints"), None), ERROR);
     assert_error(&fmu, &["fmi2SetString", "waypoints", "NULL"]);
@@ -410,11 +550,27 @@ fn corrupt_or_foreign_fmu_states_are_refused() {
         )
     };
     assert_eq!(status, ERROR);
+    // The refusals moved the instance to state Error and changed nothing
+    // else: neither what it holds nor the saved state.
+    let fingerprint = fingerprint.expect("fingerprint");
+    let now = fmu
+        .fingerprint()
+        .expect("fmi2GetFMUstate works in state Error");
     assert_eq!(
-        fmu.fingerprint(),
-        fingerprint,
+        body(&now),
+        body(&fingerprint),
         "a refusal changed the instance"
     );
+    assert_ne!(now, fingerprint, "the calling-sequence state is Error");
+    assert_in_error_state(&fmu);
+    assert_eq!(
+        fmu.serialize(state),
+        Some(good),
+        "a refusal changed the saved state"
+    );
+    assert_eq!(fmu.set_state(state), OK);
+    assert_eq!(fmu.fingerprint(), Some(fingerprint));
+    assert_eq!(feed(&fmu, 0.02, 0.02, measurement(4)), OK);
     assert_eq!(fmu.free_state(&mut state), OK);
 }
 
@@ -528,6 +684,12 @@ fn a_long_random_call_sequence_never_takes_the_host_down() {
     for round in 0..20 {
         let fmu = Fmu::new("random");
         let mut t = 0.0;
+        // After an error the importer goes on as the standard allows: by
+        // fmi2Reset in even rounds, in odd rounds by fmi2SetFMUstate to the
+        // state saved after the last successful step (or at instantiation).
+        let mut saved = null_mut();
+        let mut saved_t = 0.0;
+        assert_eq!(fmu.get_state(&mut saved), OK);
         for _ in 0..300 {
             let pick = rng.next_byte();
             let x = f64::from(rng.next_byte()) - 128.0;
@@ -560,6 +722,10 @@ fn a_long_random_call_sequence_never_takes_the_host_down() {
             };
             assert!((0..=5).contains(&status), "status {status}");
             statuses[status as usize] += 1;
+            if status == OK && pick % 12 == 3 {
+                assert_eq!(fmu.get_state(&mut saved), OK);
+                saved_t = t;
+            }
             // Every output is finite whenever it can be read.
             let (s, values) = fmu.get(&vrs(&["u1", "u2", "u3", "u_max"]));
             if s == OK {
@@ -571,7 +737,18 @@ fn a_long_random_call_sequence_never_takes_the_host_down() {
                     "{values:?}"
                 );
             }
+            if (status == ERROR || s == ERROR) && rng.next_byte() % 2 == 0 {
+                assert_eq!(fmu.step(t, 0.02), ERROR, "a step in state Error");
+                if round % 2 == 0 {
+                    assert_eq!(fmu.reset(), OK, "fmi2Reset after an error");
+                    t = 0.0;
+                } else {
+                    assert_eq!(fmu.set_state(saved), OK, "fmi2SetFMUstate after an error");
+                    t = saved_t;
+                }
+            }
         }
+        assert_eq!(fmu.free_state(&mut saved), OK);
     }
     assert!(
         statuses[OK as usize] > 1000,
