@@ -281,40 +281,60 @@ fn fmu_state_get_set_and_serialize_reproduce_the_trajectory() {
 }
 
 #[test]
-fn calls_in_the_wrong_state_are_refused_and_the_instance_stays_usable() {
+fn calls_in_the_wrong_state_are_refused_and_reset_makes_the_instance_usable_again() {
+    // Each refusal moves the instance to state Error (issue 20, FMI 2.0.4
+    // §2.1.3), saying so once; fmi2Reset brings it back to Instantiated.
     let fmu = Fmu::new("sequence");
     let log = &fmu.importer;
     let x = vr("x");
 
     assert_eq!(fmu.step(0.0, 0.01), ERROR);
-    log.assert_error(&["fmi2DoStep", "state"]);
+    log.assert_error(&["fmi2DoStep", "must not be called in state Instantiated"]);
+    log.assert_error(&[ERROR_STATE_NOTE]);
+    assert!(fmu.in_error_state(), "{:#?}", log.entries());
+    assert_eq!(fmu.reset(), OK);
 
+    // In Instantiated a getter is refused and writes nothing.
     let (status, values) = fmu.get(&[x]);
     assert_eq!(status, ERROR);
     assert!(
         values[0].is_nan(),
         "the refused fmi2GetReal wrote {values:?}"
     );
-    log.assert_error(&["fmi2GetReal", "state"]);
+    log.assert_error(&["fmi2GetReal", "must not be called in state Instantiated"]);
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.reset(), OK);
 
-    assert_eq!(fmu.exit(), ERROR);
-    log.assert_error(&["fmi2ExitInitializationMode", "state"]);
-
-    assert_eq!(fmu.setup(0.0, None), OK);
-    assert_eq!(fmu.enter(), OK);
-    assert_eq!(fmu.exit(), OK);
-
-    log.clear();
-    assert_eq!(fmu.setup(0.0, None), ERROR);
-    log.assert_error(&["fmi2SetupExperiment", "state"]);
     log.clear();
     assert_eq!(fmu.exit(), ERROR);
-    log.assert_error(&["fmi2ExitInitializationMode", "state"]);
-    log.clear();
-    assert_eq!(fmu.enter(), ERROR);
-    log.assert_error(&["fmi2EnterInitializationMode", "state"]);
+    log.assert_error(&[
+        "fmi2ExitInitializationMode",
+        "must not be called in state Instantiated",
+    ]);
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.reset(), OK);
 
-    // Still a normal lifecycle.
+    fmu.initialize();
+    for (what, call) in [
+        (
+            "fmi2SetupExperiment",
+            &(|f: &Fmu| f.setup(0.0, None)) as &dyn Fn(&Fmu) -> c_int,
+        ),
+        ("fmi2ExitInitializationMode", &|f: &Fmu| f.exit()),
+        ("fmi2EnterInitializationMode", &|f: &Fmu| f.enter()),
+    ] {
+        log.clear();
+        assert_eq!(call(&fmu), ERROR, "{what} in StepComplete");
+        log.assert_error(&[what, "must not be called in state StepComplete"]);
+        log.assert_error(&[ERROR_STATE_NOTE]);
+        // Refused in Error as well; the getters still answer there.
+        assert!(fmu.in_error_state(), "after {what}: {:#?}", log.entries());
+        assert_eq!(fmu.value("x"), 0.0);
+        assert_eq!(fmu.reset(), OK);
+        fmu.initialize();
+    }
+
+    // After fmi2Reset, a normal lifecycle.
     assert_eq!(fmu.set_named("u1", 12.0), OK);
     let mut t = 0.0;
     for _ in 0..100 {
@@ -328,9 +348,11 @@ fn calls_in_the_wrong_state_are_refused_and_the_instance_stays_usable() {
 
     log.clear();
     assert_eq!(fmu.step(t, 0.01), ERROR);
-    log.assert_error(&["fmi2DoStep", "state"]);
+    log.assert_error(&["fmi2DoStep", "must not be called in state Terminated"]);
+    // Now in state Error, where fmi2Terminate is refused too.
     assert_eq!(fmu.terminate(), ERROR);
-    log.assert_error(&["fmi2Terminate", "state"]);
+    log.assert_error(&["fmi2Terminate", "must not be called in state Error"]);
+    assert_eq!(fmu.value("x").to_bits(), x_end.to_bits());
 }
 
 #[test]
@@ -356,20 +378,45 @@ fn null_arrays_are_refused_unless_empty() {
     fmu.initialize();
     let api = api();
     let vr = vr("u1");
-    let mut value = 1.5;
-    // SAFETY: the non-NULL arrays hold one element; NULL arrays are the
-    // arguments under test.
+    let value = 1.5;
+    let mut saved: FmuState = null_mut();
+    assert_eq!(fmu.get_state(&mut saved), OK);
+    // Each refusal moves the instance to state Error; the state saved
+    // before it brings it back for the next case.
+    // The non-NULL arrays hold one element; NULL arrays are the arguments
+    // under test.
+    let cases: [(&str, &dyn Fn() -> c_int); 4] = [
+        ("fmi2GetReal", &|| {
+            // SAFETY: as said above the cases.
+            unsafe { (api.get_real)(fmu.c, null(), 1, &mut 0.0) }
+        }),
+        ("fmi2GetReal", &|| {
+            // SAFETY: as said above the cases.
+            unsafe { (api.get_real)(fmu.c, &vr, 1, null_mut()) }
+        }),
+        ("fmi2SetReal", &|| {
+            // SAFETY: as said above the cases.
+            unsafe { (api.set_real)(fmu.c, null(), 1, &value) }
+        }),
+        ("fmi2SetReal", &|| {
+            // SAFETY: as said above the cases.
+            unsafe { (api.set_real)(fmu.c, &vr, 1, null()) }
+        }),
+    ];
+    for (k, (function, call)) in cases.iter().enumerate() {
+        fmu.importer.clear();
+        assert_eq!(call(), ERROR, "case {k}");
+        fmu.importer.assert_error(&[function, "NULL"]);
+        assert!(fmu.in_error_state(), "case {k}");
+        assert_eq!(fmu.set_state(saved), OK);
+    }
+    // SAFETY: empty arrays may be NULL.
     unsafe {
-        assert_eq!((api.get_real)(fmu.c, null(), 1, &mut value), ERROR);
-        assert_eq!((api.get_real)(fmu.c, &vr, 1, null_mut()), ERROR);
-        assert_eq!((api.set_real)(fmu.c, null(), 1, &value), ERROR);
-        assert_eq!((api.set_real)(fmu.c, &vr, 1, null()), ERROR);
         assert_eq!((api.get_real)(fmu.c, null(), 0, null_mut()), OK);
         assert_eq!((api.set_real)(fmu.c, null(), 0, null()), OK);
     }
-    fmu.importer.assert_error(&["fmi2GetReal", "NULL"]);
-    fmu.importer.assert_error(&["fmi2SetReal", "NULL"]);
     assert_eq!(fmu.value("u1"), 0.0);
+    assert_eq!(fmu.free_state(&mut saved), OK);
 }
 
 #[test]
@@ -382,18 +429,32 @@ fn unknown_value_references_and_non_finite_values_are_refused() {
     assert_eq!(status, ERROR);
     assert!(values.iter().all(|v| v.is_nan()), "wrote {values:?}");
     fmu.importer.assert_error(&["fmi2GetReal", "9999"]);
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.reset(), OK);
+    fmu.initialize();
 
     assert_eq!(fmu.set_named("u1", 7.0), OK);
+    let mut saved: FmuState = null_mut();
+    assert_eq!(fmu.get_state(&mut saved), OK);
+    let before = fmu.model_snapshot().expect("snapshot");
     assert_eq!(fmu.set(&[u1, 8888], &[5.0, 1.0]), ERROR);
     fmu.importer.assert_error(&["fmi2SetReal", "8888"]);
+    // Read in state Error, where the getters answer.
     assert_eq!(fmu.value("u1"), 7.0, "a refused fmi2SetReal changed u1");
+    assert!(fmu.model_snapshot() == Some(before.clone()));
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.set_state(saved), OK);
 
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         assert_eq!(fmu.set_named("u1", bad), ERROR, "u1 = {bad}");
         assert_eq!(fmu.value("u1"), 7.0);
+        assert!(fmu.model_snapshot() == Some(before.clone()), "u1 = {bad}");
+        assert!(fmu.in_error_state(), "u1 = {bad}");
+        assert_eq!(fmu.set_state(saved), OK);
     }
     fmu.importer.assert_error(&["fmi2SetReal", "u1", "NaN"]);
     assert_eq!(fmu.step(0.0, 0.01), OK);
+    assert_eq!(fmu.free_state(&mut saved), OK);
 }
 
 /// A refused `fmi2Instantiate`: what is wrong, instance name, fmuType,
@@ -494,15 +555,26 @@ fn invalid_step_sizes_leave_the_time_unchanged() {
     let t0 = fmu.now();
     assert_eq!(t0.to_bits(), t.to_bits());
     let x0 = fmu.value("x");
+    let mut saved: FmuState = null_mut();
+    assert_eq!(fmu.get_state(&mut saved), OK);
+    // The model's time, states, inputs and parameters.
+    let before = fmu.model_snapshot().expect("snapshot");
     for h in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         fmu.importer.clear();
         assert_eq!(fmu.step(t0, h), ERROR, "step size {h}");
         fmu.importer
             .assert_error(&["fmi2DoStep", "communicationStepSize"]);
-        assert_eq!(fmu.now().to_bits(), t0.to_bits(), "step size {h}");
+        assert!(
+            fmu.model_snapshot() == Some(before.clone()),
+            "step size {h}"
+        );
         assert_eq!(fmu.value("x").to_bits(), x0.to_bits());
+        assert!(fmu.in_error_state(), "step size {h}");
+        assert_eq!(fmu.set_state(saved), OK);
+        assert_eq!(fmu.now().to_bits(), t0.to_bits(), "step size {h}");
     }
     assert_eq!(fmu.step(t0, 0.01), OK);
+    assert_eq!(fmu.free_state(&mut saved), OK);
 }
 
 #[test]
@@ -512,13 +584,22 @@ fn communication_point_must_match_the_fmu_time() {
     let h = 0.01;
     let mut t = 0.0;
     run(&fmu, &mut t, h, 10, varying);
-    assert_eq!(fmu.step(t + 1.0, h), ERROR);
-    fmu.importer
-        .assert_error(&["fmi2DoStep", "currentCommunicationPoint"]);
-    assert_eq!(fmu.step(t - 1.0, h), ERROR);
-    assert_eq!(fmu.now().to_bits(), t.to_bits());
+    let mut saved: FmuState = null_mut();
+    assert_eq!(fmu.get_state(&mut saved), OK);
+    let before = fmu.model_snapshot().expect("snapshot");
+    for wrong in [t + 1.0, t - 1.0] {
+        fmu.importer.clear();
+        assert_eq!(fmu.step(wrong, h), ERROR, "from {wrong}");
+        fmu.importer
+            .assert_error(&["fmi2DoStep", "currentCommunicationPoint"]);
+        assert!(fmu.model_snapshot() == Some(before.clone()), "from {wrong}");
+        assert!(fmu.in_error_state(), "from {wrong}");
+        assert_eq!(fmu.set_state(saved), OK);
+        assert_eq!(fmu.now().to_bits(), t.to_bits());
+    }
     assert_eq!(fmu.step(t + 1e-12, h), OK);
     assert!((fmu.now() - (t + h)).abs() < 1e-11);
+    assert_eq!(fmu.free_state(&mut saved), OK);
 
     // A stop time is enforced.
     let bounded = Fmu::new("bounded");
@@ -529,40 +610,73 @@ fn communication_point_must_match_the_fmu_time() {
     run(&bounded, &mut t, h, 5, varying);
     assert_eq!(bounded.step(t, h), ERROR);
     bounded.importer.assert_error(&["fmi2DoStep", "stopTime"]);
+    assert!(bounded.in_error_state());
 }
 
 #[test]
 fn parameters_after_initialization() {
     let fmu = Fmu::new("params");
     fmu.initialize();
+    let mut saved: FmuState = null_mut();
+    assert_eq!(fmu.get_state(&mut saved), OK);
     assert_eq!(fmu.set_named("m", 3.5), ERROR);
     fmu.importer.assert_error(&["fmi2SetReal", "m", "fixed"]);
     assert_eq!(fmu.value("m"), start("m"));
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.set_state(saved), OK);
 
     assert_eq!(fmu.set_named("X_u", -3.0), OK);
     assert_eq!(fmu.value("X_u"), -3.0);
+    assert_eq!(fmu.get_state(&mut saved), OK);
     assert_eq!(fmu.set_named("X_u", 1.0), ERROR);
-    fmu.importer.assert_error(&["fmi2SetReal", "X_u"]);
+    fmu.importer.assert_error(&[
+        "fmi2SetReal",
+        "X_u = 1 is outside its range [-100000, 0]",
+        "the previous value is kept",
+    ]);
     assert_eq!(fmu.value("X_u"), -3.0, "the refused X_u was applied");
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.set_state(saved), OK);
 
     // An output's start value cannot be set after initialization either.
     assert_eq!(fmu.set_named("x", 1.0), ERROR);
+    assert_eq!(fmu.value("x"), 0.0);
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.set_state(saved), OK);
+    assert_eq!(fmu.value("X_u"), -3.0);
     assert_eq!(fmu.step(0.0, 0.01), OK);
+    assert_eq!(fmu.free_state(&mut saved), OK);
 }
 
 #[test]
 fn invalid_parameter_is_refused_at_exit_initialization() {
+    // A value outside its declared range is refused at fmi2SetReal already
+    // (the previous value is kept) ...
     let fmu = Fmu::new("init");
     assert_eq!(fmu.setup(0.0, None), OK);
     assert_eq!(fmu.enter(), OK);
-    assert_eq!(fmu.set_named("m", -1.0), OK);
+    assert_eq!(fmu.set_named("m", -1.0), ERROR);
+    fmu.importer
+        .assert_error(&["fmi2SetReal", "m = -1 is outside its range [0.001, 100000]"]);
+    assert_eq!(fmu.value("m"), start("m"));
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.reset(), OK);
+
+    // ... while parameters each within range but invalid together are
+    // refused by the model at fmi2ExitInitializationMode: a product of
+    // inertia that makes the mass matrix indefinite.
+    assert_eq!(fmu.setup(0.0, None), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.set_named("I_xy", 100.0), OK);
     assert_eq!(fmu.exit(), ERROR);
     let e = fmu
         .importer
-        .assert_error(&["fmi2ExitInitializationMode", "parameter m "]);
+        .assert_error(&["fmi2ExitInitializationMode", "parameter M_RB + M_A"]);
     assert_eq!(e.category, "logStatusError");
-    assert_eq!(fmu.set_named("m", 2.975), OK);
-    assert_eq!(fmu.exit(), OK);
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.reset(), OK);
+    fmu.initialize();
+    assert_eq!(fmu.value("I_xy"), start("I_xy"));
     assert_eq!(fmu.step(0.0, 0.01), OK);
 }
 
@@ -853,8 +967,16 @@ fn the_start_time_of_setup_experiment_is_the_fmu_time() {
     assert_eq!(fmu.enter(), OK);
     assert_eq!(fmu.exit(), OK);
     assert_eq!(fmu.now(), 5.0);
+    let mut saved: FmuState = null_mut();
+    assert_eq!(fmu.get_state(&mut saved), OK);
     // The first communication point is the start time, not 0.
     assert_eq!(fmu.step(0.0, 0.1), ERROR);
+    fmu.importer
+        .assert_error(&["fmi2DoStep", "currentCommunicationPoint"]);
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.set_state(saved), OK);
+    assert_eq!(fmu.free_state(&mut saved), OK);
+    assert_eq!(fmu.now(), 5.0);
     assert_eq!(fmu.step(5.0, 0.1), OK);
     assert!((fmu.now() - 5.1).abs() < 1e-12, "time {}", fmu.now());
 }
@@ -887,10 +1009,13 @@ fn step_refusals_name_the_values_that_caused_them() {
     let fmu = Fmu::new("substep_limit");
     assert_eq!(fmu.set_named("h_max", 0.002), OK);
     fmu.initialize();
+    let before = fmu.model_snapshot().expect("snapshot");
     assert_eq!(fmu.step(0.0, 2500.0), ERROR);
     fmu.importer
         .assert_error(&["fmi2DoStep", "h_max = 0.002 s", "1250000 substeps"]);
-    assert_eq!(fmu.now(), 0.0);
+    // Nothing changed (the time included), and the instance is in state Error.
+    assert!(fmu.model_snapshot() == Some(before));
+    assert!(fmu.in_error_state());
 
     // A tolerance far below round-off cannot be met by the adaptive solver.
     let strict = Fmu::new("tolerance_not_met");
@@ -902,11 +1027,13 @@ fn step_refusals_name_the_values_that_caused_them() {
         strict.set(&vrs(&["u1", "u2", "u3"]), &[12.0, -6.0, 8.0]),
         OK
     );
+    let before = strict.model_snapshot().expect("snapshot");
     assert_eq!(strict.step(0.0, 0.1), ERROR);
     strict
         .importer
         .assert_error(&["fmi2DoStep", "cannot meet its tolerance 1e-30"]);
-    assert_eq!(strict.now(), 0.0);
+    assert!(strict.model_snapshot() == Some(before));
+    assert!(strict.in_error_state());
 }
 
 /// An instance with `solver`, the setup tolerance `tolerance` and internal
@@ -1006,16 +1133,26 @@ fn tunable_parameters_set_together_are_applied_all_or_none() {
     fmu.initialize();
     let names = vrs(&["X_u", "h_max"]);
     let before = fmu.get_ok(&names);
+    let mut saved: FmuState = null_mut();
+    assert_eq!(fmu.get_state(&mut saved), OK);
     assert_eq!(fmu.set(&names, &[-11.0, -1.0]), ERROR);
-    fmu.importer.assert_error(&["fmi2SetReal", "h_max"]);
+    fmu.importer.assert_error(&[
+        "fmi2SetReal",
+        "h_max = -1 is outside its range [0.000000001, 1000]",
+    ]);
+    // Read in state Error, where the getters answer.
     assert_eq!(fmu.get_ok(&names), before);
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.set_state(saved), OK);
+    assert_eq!(fmu.free_state(&mut saved), OK);
     assert_eq!(fmu.set(&names, &[-11.0, 0.002]), OK);
     assert_eq!(fmu.get_ok(&names), vec![-11.0, 0.002]);
 }
 
 #[test]
 fn status_queries_without_an_answer_are_discarded_with_a_reason() {
-    let fmu = Fmu::new("status");
+    // Discard lines are not errors: they reach the logger with logging on.
+    let fmu = Fmu::with("status", true);
     fmu.initialize();
     let mut real = f64::NAN;
     // SAFETY: live instance, writable out-argument (kind 0 = fmi2DoStepStatus).
@@ -1060,7 +1197,8 @@ fn a_state_restored_into_another_instance_brings_every_parameter() {
     // restored into a default instance, must step there exactly as in the
     // source, so the target must take all of the source's parameters.
     let parameters = names_where("parameter", None);
-    let source = Fmu::new("all_parameters");
+    // With logging on, so that the warning below reaches the logger.
+    let source = Fmu::with("all_parameters", true);
     for name in &parameters {
         let v = start(name);
         let changed = if v == 0.0 { 1e-4 } else { v * 1.001 };
@@ -1111,15 +1249,22 @@ fn a_step_may_end_past_the_stop_time_by_the_round_off_slack_inclusive() {
     assert_eq!(fmu.setup(0.0, Some(stop)), OK);
     assert_eq!(fmu.enter(), OK);
     assert_eq!(fmu.exit(), OK);
-    // A refused step changes nothing, so the instance can go on.
+    // A refused step changes nothing; the instance, in state Error, goes on
+    // from the FMU state saved before it.
+    let mut saved: FmuState = null_mut();
+    assert_eq!(fmu.get_state(&mut saved), OK);
+    let before = fmu.model_snapshot().expect("snapshot");
     assert_eq!(fmu.step(0.0, 1.0 + 1e-6), ERROR);
     fmu.importer.assert_error(&["fmi2DoStep", "past stopTime"]);
+    assert!(fmu.model_snapshot() == Some(before));
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.set_state(saved), OK);
+    assert_eq!(fmu.free_state(&mut saved), OK);
     assert_eq!(fmu.step(0.0, 1.0), OK);
 }
 
 /// The instance brought into `state`: "Instantiated", "InitializationMode",
-/// "StepComplete", "Terminated" or "Error" (the last by a step whose state
-/// becomes non-finite).
+/// "StepComplete", "Terminated" or "Error" (the last by a refused step).
 fn instance_in(state: &str) -> Fmu {
     let fmu = Fmu::new(state);
     if state == "Instantiated" {
@@ -1135,11 +1280,11 @@ fn instance_in(state: &str) -> Fmu {
         "StepComplete" => {}
         "Terminated" => assert_eq!(fmu.terminate(), OK),
         "Error" => {
-            // A huge surge damping makes the explicit substeps blow up.
-            assert_eq!(fmu.set_named("X_uu", -1e200), OK);
-            assert_eq!(fmu.set_named("u1", 12.0), OK);
-            assert_eq!(fmu.step(0.0, 1.0), ERROR);
-            fmu.importer.assert_error(&["fmi2DoStep", "non-finite"]);
+            // Any error status leads there (issue 20): a refused step.
+            assert_eq!(fmu.step(0.0, -1.0), ERROR);
+            fmu.importer
+                .assert_error(&["fmi2DoStep", "communicationStepSize"]);
+            fmu.importer.assert_error(&[ERROR_STATE_NOTE]);
         }
         other => panic!("no recipe for {other}"),
     }

@@ -930,3 +930,55 @@ impl Fmu {
         (status, (!p.is_null()).then(|| unsafe { text(p) }))
     }
 }
+
+/// The start of the line an instance logs (once, as an error) when an error
+/// status moves it to state Error (issue 20).
+pub const ERROR_STATE_NOTE: &str = "the instance is now in state Error";
+
+impl Fmu {
+    /// Whether `call` (the function named `name`) is refused with
+    /// "`name` must not be called in state Error", logged by this very call.
+    /// Use only on an instance expected to be in state Error, where such a
+    /// refusal changes nothing; in another state the call may be made.
+    pub fn refused_in_error_state(&self, name: &str, call: impl FnOnce(&Fmu) -> c_int) -> bool {
+        let before = self.importer.entries().len();
+        let status = call(self);
+        let expected = format!("{name} must not be called in state Error");
+        status == ERROR
+            && self.importer.entries()[before..]
+                .iter()
+                .any(|e| e.status == ERROR && e.message.contains(&expected))
+    }
+
+    /// Whether a Co-Simulation instance is in state Error: `fmi2DoStep` is
+    /// refused there ([`Fmu::refused_in_error_state`]; in StepComplete at
+    /// t = 0 the step is made instead).
+    pub fn in_error_state(&self) -> bool {
+        self.refused_in_error_state("fmi2DoStep", |fmu| fmu.step(0.0, 0.01))
+    }
+
+    /// Whether a Model Exchange instance is in state Error:
+    /// `fmi2EnterEventMode` is refused there ([`Fmu::refused_in_error_state`];
+    /// it is made in Event or Continuous-Time Mode instead).
+    pub fn in_error_state_me(&self) -> bool {
+        self.refused_in_error_state("fmi2EnterEventMode", |fmu| fmu.call(api().enter_event_mode))
+    }
+}
+
+/// Where the model's own snapshot lies in a serialized FMU state (the layout
+/// of fmi/src/serialize.rs): after the 20-byte envelope header (magic,
+/// version, GUID tag, calling-sequence state) and before the 4-byte CRC.
+const SNAPSHOT_START: usize = 20;
+
+impl Fmu {
+    /// Everything an FMU state records about the model (parameters, inputs,
+    /// start values, integrated state, time), without the calling-sequence
+    /// state: the same before and after a refused call, which changes
+    /// nothing but (possibly) that state. `fmi2GetFMUstate` is allowed in
+    /// every state of a live instance, Error included.
+    pub fn model_snapshot(&self) -> Option<Vec<u8>> {
+        let bytes = self.fingerprint()?;
+        let end = bytes.len().checked_sub(4)?;
+        bytes.get(SNAPSHOT_START..end).map(<[u8]>::to_vec)
+    }
+}
