@@ -74,6 +74,24 @@ REAL_PARAMETERS = [
     ("seabed_stiffness", 213, "Seabed contact stiffness per unit area (MoorDyn kb)", "Pa/m", 3.0e6),
     ("seabed_damping", 214, "Seabed contact damping per unit area (MoorDyn cb)", "Pa.s/m", 3.0e5),
 ]
+# The declared range of each Real parameter (docs/reliability.md): wide physical
+# bounds that keep the line's forces finite; the FMU refuses values outside them.
+PARAMETER_RANGES = {
+    "length": ("0.01", "1e4"),
+    "diameter": ("1e-4", "1"),
+    "mass_per_length": ("0", "1000"),
+    "EA": ("1", "1e12"),
+    "damping": ("-10", "1e9"),
+    "Cdn": ("0", "10"),
+    "Cdt": ("0", "10"),
+    "Can": ("0", "10"),
+    "Cat": ("0", "10"),
+    "rho": ("1", "2000"),
+    "g": ("0", "100"),
+    "seabed_depth": ("-1e5", "1e5"),
+    "seabed_stiffness": ("0", "1e12"),
+    "seabed_damping": ("0", "1e12"),
+}
 INTEGER_PARAMETERS = [
     ("segments", 301, f"Number of segments N (1..{MAX_SEGMENTS}); nodes 0..N", 20, (1, MAX_SEGMENTS)),
     ("seabed_contact", 302, "Seabed contact: 0 = off (default), 1 = on", 0, (0, 1)),
@@ -133,7 +151,9 @@ def main():
     output_indices.append(var("reshapes", 121, "Re-shapes so far: an end given more than 0.1 segment lengths from where the line's end node is (a jump, not a motion) re-shapes the line between the new ends as at initialization", "output", "discrete", "<Integer/>"))
     output_indices.append(var("substeps", 120, "Substeps of the last communication step (the stability limit of the explicit integrator)", "output", "discrete", "<Integer/>"))
     for name, vr, desc, unit, start in REAL_PARAMETERS:
-        body = f'<Real unit="{unit}" start="{start!r}"/>' if unit != "1" else f'<Real start="{start!r}"/>'
+        lo, hi = PARAMETER_RANGES[name]
+        limits = f' min="{lo}" max="{hi}"'
+        body = f'<Real unit="{unit}" start="{start!r}"{limits}/>' if unit != "1" else f'<Real start="{start!r}"{limits}/>'
         var(name, vr, desc, "parameter", "fixed", body, "exact")
     for name, vr, desc, start, (lo, hi) in INTEGER_PARAMETERS:
         var(name, vr, desc, "parameter", "fixed", f'<Integer start="{start}" min="{lo}" max="{hi}"/>', "exact")

@@ -73,11 +73,13 @@ fn after_an_error_nothing_simulates_until_reset() {
             inst.log()
         );
         let before = inst.log().borrow().len();
-        assert_eq!(
-            step(&*inst, fmu, interface),
-            ERROR,
-            "{label}: a step after an error"
-        );
+        // Co-Simulation cannot step; Model Exchange cannot advance time (its
+        // derivatives stay readable, for debugging, as the state tables allow).
+        let advance = match interface {
+            Interface::CoSimulation => step(&*inst, fmu, interface),
+            Interface::ModelExchange => inst.set_time(0.01),
+        };
+        assert_eq!(advance, ERROR, "{label}: advancing after an error");
         assert_eq!(
             inst.set_real(first_input(fmu), 0.0),
             ERROR,

@@ -96,6 +96,16 @@ impl TimeHistory {
     }
 }
 
+/// The refusal of a call the calling sequence does not allow in `state`
+/// (both versions say it alike); in state `Error` it says how to go on.
+pub fn wrong_state(func: &str, state: &str) -> String {
+    if state == "Error" {
+        format!("{func} must not be called in state Error: an earlier call returned an error; restore an FMU state saved earlier (SetFMUState) or reset the instance (Reset) first")
+    } else {
+        format!("{func} must not be called in state {state}")
+    }
+}
+
 /// A refused call whose reason has been logged; the instance is unchanged.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Refused;

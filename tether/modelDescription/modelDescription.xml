@@ -610,46 +610,46 @@
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="length" valueReference="201" description="Unstretched (deployed) length L" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="20.0"/>
+      <Real unit="m" start="20.0" min="0.01" max="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="diameter" valueReference="202" description="Outer diameter d (drag, added mass and displaced volume); Fathom ROV tether 7.6 mm" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0076"/>
+      <Real unit="m" start="0.0076" min="1e-4" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="mass_per_length" valueReference="203" description="Mass per unit length in air (Fathom ROV tether R2 datasheet: 0.043 kg/m; with d = 7.6 mm slightly buoyant in fresh water, -0.023 N/m)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/m" start="0.043"/>
+      <Real unit="kg/m" start="0.043" min="0" max="1000"/>
     </ScalarVariable>
     <ScalarVariable name="EA" valueReference="204" description="Axial stiffness (estimate: the Fathom tether's 350 lbf breaking strength over a typical aramid elongation at break of 3 %; not a datasheet value)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" start="50000.0"/>
+      <Real unit="N" start="50000.0" min="1" max="1e12"/>
     </ScalarVariable>
     <ScalarVariable name="damping" valueReference="205" description="Internal axial damping, MoorDyn's BA convention: BA [N.s] when &gt;= 0, or -zeta (damping ratio of a segment's axial mode) when &lt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.s" start="-0.8"/>
+      <Real unit="N.s" start="-0.8" min="-10" max="1e9"/>
     </ScalarVariable>
     <ScalarVariable name="Cdn" valueReference="206" description="Normal drag coefficient (on d)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.2"/>
+      <Real start="1.2" min="0" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="Cdt" valueReference="207" description="Tangential drag coefficient (on pi d, as MoorDyn)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.008"/>
+      <Real start="0.008" min="0" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="Can" valueReference="208" description="Normal added-mass coefficient" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0"/>
+      <Real start="1.0" min="0" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="Cat" valueReference="209" description="Tangential added-mass coefficient" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0"/>
+      <Real start="0.0" min="0" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="rho" valueReference="210" description="Water density (fresh water, as the plant)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/m3" start="1000.0"/>
+      <Real unit="kg/m3" start="1000.0" min="1" max="2000"/>
     </ScalarVariable>
     <ScalarVariable name="g" valueReference="211" description="Acceleration of gravity" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" start="9.81"/>
+      <Real unit="m/s2" start="9.81" min="0" max="100"/>
     </ScalarVariable>
     <ScalarVariable name="seabed_depth" valueReference="212" description="Depth of the seabed plane (used when seabed_contact = 1), NED" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="100.0"/>
+      <Real unit="m" start="100.0" min="-1e5" max="1e5"/>
     </ScalarVariable>
     <ScalarVariable name="seabed_stiffness" valueReference="213" description="Seabed contact stiffness per unit area (MoorDyn kb)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa/m" start="3000000.0"/>
+      <Real unit="Pa/m" start="3000000.0" min="0" max="1e12"/>
     </ScalarVariable>
     <ScalarVariable name="seabed_damping" valueReference="214" description="Seabed contact damping per unit area (MoorDyn cb)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa.s/m" start="300000.0"/>
+      <Real unit="Pa.s/m" start="300000.0" min="0" max="1e12"/>
     </ScalarVariable>
     <ScalarVariable name="segments" valueReference="301" description="Number of segments N (1..50); nodes 0..N" causality="parameter" variability="fixed" initial="exact">
       <Integer start="20" min="1" max="50"/>

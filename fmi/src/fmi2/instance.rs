@@ -12,7 +12,7 @@
 //!   state, from which `fmi2SetFMUstate` (to a state saved earlier) or
 //!   `fmi2Reset` recover.
 
-use crate::core::{Checked, Core, TimeHistory, ERROR_STATE_NOTE};
+use crate::core::{wrong_state, Checked, Core, TimeHistory, ERROR_STATE_NOTE};
 use crate::fmi2::machine::{Call, Interface, MachineState};
 use crate::fmi2::types::{
     fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2EventInfo, fmi2Status, FMI2_FALSE, FMI2_TRUE,
@@ -110,10 +110,7 @@ impl<M: Model> Instance<M> {
         if call.is_allowed_in(self.state) {
             Ok(())
         } else {
-            Err(self.refuse(
-                call,
-                &format!("{} must not be called in state {}", call.name(), self.state),
-            ))
+            Err(self.refuse(call, &wrong_state(call.name(), &self.state.to_string())))
         }
     }
 

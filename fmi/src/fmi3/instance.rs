@@ -6,7 +6,7 @@
 //! a failed computation puts the instance in mode `Error`, from which
 //! `fmi3SetFMUState` or `fmi3Reset` recover.
 
-use crate::core::{Checked, Core, Refused, TimeHistory, ERROR_STATE_NOTE};
+use crate::core::{wrong_state, Checked, Core, Refused, TimeHistory, ERROR_STATE_NOTE};
 use crate::fmi3::machine::{Call, Interface, Machine, State};
 use crate::fmi3::types::fmi3Status;
 use crate::logger::{Logger, Status};
@@ -158,11 +158,7 @@ impl<M: Model> Instance<M> {
         } else {
             Err(self.refuse(
                 call,
-                &format!(
-                    "{} must not be called in {}",
-                    call.name(),
-                    self.machine.mode
-                ),
+                &wrong_state(call.name(), &self.machine.mode.to_string()),
             ))
         }
     }
