@@ -513,6 +513,38 @@ impl Fmu {
     }
 }
 
+/// The start of the line an instance logs (once) when an error status moves
+/// it to state Error (issue 20).
+const ERROR_STATE_NOTE: &str = "the instance is now in state Error";
+
+impl Fmu {
+    /// Whether the instance is in state Error: `fmi3Terminate` (allowed in
+    /// Step, Event and Continuous-Time Mode, not in Error) is refused with
+    /// "must not be called in state Error" by this very call, which changes
+    /// nothing there. Only for an instance expected to be in state Error.
+    fn in_error_state(&self) -> bool {
+        let before = self.log.0.lock().unwrap().len();
+        let status = self.call("fmi3Terminate");
+        status == ERROR
+            && self.log.0.lock().unwrap()[before..].iter().any(|(s, m)| {
+                *s == ERROR && m.contains("fmi3Terminate must not be called in state Error")
+            })
+    }
+
+    /// Asserts that the instance is in state Error, then restores `saved`
+    /// (an FMU state saved before the refused call) with `fmi3SetFMUState`.
+    fn recover(&self, saved: State, what: &str) {
+        assert!(
+            self.in_error_state(),
+            "{what}: not in state Error: {:#?}",
+            self.log.0.lock().unwrap()
+        );
+        // SAFETY: a live instance and a state it made.
+        let s = unsafe { f::<SetStateFn>("fmi3SetFMUState")(self.c, saved) };
+        assert_eq!(s, OK, "{what}: fmi3SetFMUState");
+    }
+}
+
 fn outputs() -> Vec<Vr> {
     [
         "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "T1", "T2", "T3",
@@ -626,6 +658,9 @@ fn model_exchange_calling_sequence() {
     assert_eq!(fmu.call("fmi3EnterContinuousTimeMode"), ERROR);
     fmu.log
         .assert_error(&["fmi3EnterContinuousTimeMode", "Instantiated"]);
+    // The refusal moved the instance to state Error; Reset brings it back.
+    assert!(fmu.in_error_state());
+    assert_eq!(fmu.call("fmi3Reset"), OK);
     assert_eq!(fmu.set(&[vr("u")], &[0.3]), OK);
     fmu.init();
     // Event Mode: the update reports nothing to iterate.
@@ -641,6 +676,7 @@ fn model_exchange_calling_sequence() {
     // Continuous states may only be set in Continuous-Time Mode.
     let (s, x0) = fmu.array("fmi3GetContinuousStates", n);
     assert_eq!(s, OK);
+    let in_event_mode = fmu.save();
     // SAFETY: `x0` holds n values.
     assert_eq!(
         // SAFETY: a live instance of this test and arrays or out-arguments as long as announced.
@@ -649,6 +685,7 @@ fn model_exchange_calling_sequence() {
     );
     fmu.log
         .assert_error(&["fmi3SetContinuousStates", "EventMode"]);
+    fmu.recover(in_event_mode, "fmi3SetContinuousStates in EventMode");
     assert_eq!(fmu.call("fmi3EnterContinuousTimeMode"), OK);
 
     // At rest, heading 0, surge 0.3 m/s: der(x) = 0.3 exactly (R = I).
@@ -696,6 +733,9 @@ fn model_exchange_calling_sequence() {
     }
     assert_eq!(fmu.array("fmi3GetContinuousStates", n), (OK, x.clone()));
     assert!((fmu.get(&[vr("x")]).1[0] - 0.003).abs() < 1e-4);
+    // Each refusal below moves the instance to state Error; this state
+    // (Continuous-Time Mode) brings it back.
+    let in_continuous_time = fmu.save();
 
     // Wrong nx, NaN states: refused, states kept.
     for bad in [n - 1, n + 1] {
@@ -706,7 +746,11 @@ fn model_exchange_calling_sequence() {
             unsafe { f::<SetArrayFn>("fmi3SetContinuousStates")(fmu.c, v.as_ptr(), bad) },
             ERROR
         );
+        // Read in state Error.
+        assert_eq!(fmu.array("fmi3GetContinuousStates", n), (OK, x.clone()));
+        fmu.recover(in_continuous_time, &format!("{bad} states set"));
         assert_eq!(fmu.array("fmi3GetContinuousStateDerivatives", bad).0, ERROR);
+        fmu.recover(in_continuous_time, &format!("{bad} derivatives read"));
     }
     fmu.log.assert_error(&[
         "fmi3SetContinuousStates",
@@ -723,18 +767,25 @@ fn model_exchange_calling_sequence() {
     fmu.log
         .assert_error(&["fmi3SetContinuousStates", "not a finite number"]);
     assert_eq!(fmu.array("fmi3GetContinuousStates", n), (OK, x.clone()));
+    fmu.recover(in_continuous_time, "NaN state");
     // No event indicators.
     assert_eq!(fmu.array("fmi3GetEventIndicators", 0).0, OK);
     assert_eq!(fmu.array("fmi3GetEventIndicators", 1).0, ERROR);
+    fmu.recover(in_continuous_time, "one event indicator");
     // Tunable parameters wait for Event Mode; inputs do not.
     assert_eq!(fmu.set(&[vr("X_u")], &[-11.0]), ERROR);
     fmu.log
         .assert_error(&["fmi3SetFloat64", "X_u", "ContinuousTimeMode"]);
+    fmu.recover(in_continuous_time, "X_u in ContinuousTimeMode");
     assert_eq!(fmu.set(&[vr("u1")], &[5.0]), OK);
     // Co-Simulation functions belong to the other interface.
     assert_eq!(fmu.step(0.01, 0.01).0, ERROR);
     fmu.log
         .assert_error(&["fmi3DoStep", "CoSimulation", "fmi3InstantiateModelExchange"]);
+    fmu.recover(in_continuous_time, "fmi3DoStep");
+    // The restored state is the one saved, without the input set since.
+    assert_eq!(fmu.get(&[vr("u1")]), (OK, vec![0.0]));
+    assert_eq!(fmu.array("fmi3GetContinuousStates", n), (OK, x.clone()));
     assert_eq!(fmu.call("fmi3EnterEventMode"), OK);
     assert_eq!(fmu.set(&[vr("X_u")], &[-11.0]), OK);
     assert_eq!(fmu.call("fmi3Terminate"), OK);
@@ -866,40 +917,57 @@ fn null_pointers_are_refused() {
     }
     let fmu = cs();
     fmu.init();
-    // NULL arrays with n > 0.
-    // SAFETY: NULL arrays with announced lengths, which the FMU must refuse.
-    unsafe {
-        let mut v = [0.0];
-        assert_eq!(
-            f::<GetF64Fn>("fmi3GetFloat64")(fmu.c, null(), 1, v.as_mut_ptr(), 1),
-            ERROR
-        );
-        let r = [vr("x")];
-        assert_eq!(
-            f::<GetF64Fn>("fmi3GetFloat64")(fmu.c, r.as_ptr(), 1, null_mut(), 1),
-            ERROR
-        );
-        assert_eq!(
-            f::<SetF64Fn>("fmi3SetFloat64")(fmu.c, r.as_ptr(), 1, null(), 1),
-            ERROR
-        );
+    // Each refusal moves the instance to state Error; the state saved here
+    // brings it back for the next case.
+    let saved = fmu.save();
+    let r = [vr("x")];
+    let mut v = [0.0];
+    let (mut a, mut b, mut c) = (0u8, 0u8, 0u8);
+    // The arrays are NULL with announced lengths, or out-arguments NULL,
+    // which the FMU must refuse.
+    let cases: [(&str, &str, &mut dyn FnMut() -> c_int); 6] = [
+        ("fmi3GetFloat64", "valueReferences is NULL", &mut || {
+            // SAFETY: as said above the cases.
+            unsafe { f::<GetF64Fn>("fmi3GetFloat64")(fmu.c, null(), 1, v.as_mut_ptr(), 1) }
+        }),
+        ("fmi3GetFloat64", "NULL", &mut || {
+            // SAFETY: as said above the cases.
+            unsafe { f::<GetF64Fn>("fmi3GetFloat64")(fmu.c, r.as_ptr(), 1, null_mut(), 1) }
+        }),
+        ("fmi3SetFloat64", "NULL", &mut || {
+            // SAFETY: as said above the cases.
+            unsafe { f::<SetF64Fn>("fmi3SetFloat64")(fmu.c, r.as_ptr(), 1, null(), 1) }
+        }),
         // NULL out-arguments of fmi3DoStep: refused before stepping.
-        let (mut a, mut b, mut c) = (0u8, 0u8, 0u8);
-        let s = f::<DoStepFn>("fmi3DoStep")(fmu.c, 0.0, 0.1, 0, &mut a, &mut b, &mut c, null_mut());
-        assert_eq!(s, ERROR);
-        assert_eq!(f::<GetStateFn>("fmi3GetFMUState")(fmu.c, null_mut()), ERROR);
-        assert_eq!(f::<SetStateFn>("fmi3SetFMUState")(fmu.c, null_mut()), ERROR);
-        assert_eq!(
-            f::<CountFn>("fmi3GetNumberOfContinuousStates")(fmu.c, null_mut()),
-            ERROR
-        );
+        ("fmi3DoStep", "lastSuccessfulTime is NULL", &mut || {
+            // SAFETY: as said above the cases.
+            unsafe {
+                f::<DoStepFn>("fmi3DoStep")(fmu.c, 0.0, 0.1, 0, &mut a, &mut b, &mut c, null_mut())
+            }
+        }),
+        ("fmi3GetFMUState", "FMUState is NULL", &mut || {
+            // SAFETY: as said above the cases.
+            unsafe { f::<GetStateFn>("fmi3GetFMUState")(fmu.c, null_mut()) }
+        }),
+        // On a Co-Simulation instance, refused for its interface first.
+        (
+            "fmi3GetNumberOfContinuousStates",
+            "belongs to ModelExchange",
+            &mut || {
+                // SAFETY: as said above the cases.
+                unsafe { f::<CountFn>("fmi3GetNumberOfContinuousStates")(fmu.c, null_mut()) }
+            },
+        ),
+    ];
+    for (name, why, call) in cases {
+        assert_eq!(call(), ERROR, "{name}: {why}");
+        fmu.log.assert_error(&[name, why]);
+        fmu.recover(saved, name);
     }
-    fmu.log
-        .assert_error(&["fmi3GetFloat64", "valueReferences is NULL"]);
-    fmu.log
-        .assert_error(&["fmi3DoStep", "lastSuccessfulTime is NULL"]);
-    fmu.log
-        .assert_error(&["fmi3GetFMUState", "FMUState is NULL"]);
+    // SAFETY: a NULL state is the argument under test.
+    let s = unsafe { f::<SetStateFn>("fmi3SetFMUState")(fmu.c, null_mut()) };
+    assert_eq!(s, ERROR);
+    fmu.recover(saved, "fmi3SetFMUState(NULL)");
     // The step was not made.
     assert_eq!(fmu.step(0.0, 0.1), (OK, 0.1));
 }
@@ -908,17 +976,22 @@ fn null_pointers_are_refused() {
 fn unknown_value_references_and_absent_types_are_refused() {
     let fmu = cs();
     fmu.init();
+    // Each refusal moves the instance to state Error; a state saved before
+    // it brings it back for the next case.
+    let saved = fmu.save();
     let (s, out) = fmu.get(&[vr("x"), 4242]);
     assert_eq!(s, ERROR);
     assert_eq!(out, [-7.0, -7.0], "nothing written");
     fmu.log
         .assert_error(&["fmi3GetFloat64", "unknown value reference 4242"]);
+    fmu.recover(saved, "value reference 4242");
     // time is value reference 0, read-only.
     assert_eq!(fmu.step(0.0, 0.25).0, OK);
     assert_eq!(fmu.get(&[0]), (OK, vec![0.25]));
     assert_eq!(fmu.set(&[0], &[1.0]), ERROR);
     fmu.log
         .assert_error(&["fmi3SetFloat64", "independent variable"]);
+    fmu.recover(saved, "time = 1");
     // nValues must match nValueReferences.
     let r = [vr("x")];
     let mut two = [0.0; 2];
@@ -929,6 +1002,7 @@ fn unknown_value_references_and_absent_types_are_refused() {
         ERROR
     );
     fmu.log.assert_error(&["fmi3GetFloat64", "nValues = 2"]);
+    fmu.recover(saved, "nValues = 2");
     for (name, kind) in [
         ("fmi3GetFloat32", "Float32"),
         ("fmi3GetInt8", "Int8"),
@@ -945,6 +1019,7 @@ fn unknown_value_references_and_absent_types_are_refused() {
         assert_eq!(get(0), OK, "{name} with no value references");
         assert_eq!(get(1), ERROR, "{name}");
         fmu.log.assert_error(&[name, kind]);
+        fmu.recover(saved, name);
     }
     // SAFETY: one value reference; clock values never touched.
     let clock = unsafe {
@@ -957,6 +1032,7 @@ fn unknown_value_references_and_absent_types_are_refused() {
     };
     assert_eq!(clock, ERROR);
     fmu.log.assert_error(&["fmi3GetClock", "Clock"]);
+    fmu.recover(saved, "fmi3GetClock");
     for name in [
         "fmi3EnterConfigurationMode",
         "fmi3EvaluateDiscreteStates",
@@ -964,11 +1040,14 @@ fn unknown_value_references_and_absent_types_are_refused() {
     ] {
         assert_eq!(fmu.call(name), ERROR, "{name}");
         fmu.log.assert_error(&[name]);
+        fmu.recover(saved, name);
     }
     // Model Exchange functions belong to the other interface.
     assert_eq!(fmu.array("fmi3GetContinuousStates", 0).0, ERROR);
     fmu.log
         .assert_error(&["fmi3GetContinuousStates", "ModelExchange"]);
+    fmu.log.assert_error(&[ERROR_STATE_NOTE]);
+    fmu.recover(saved, "fmi3GetContinuousStates");
 }
 
 #[test]
@@ -976,16 +1055,25 @@ fn non_finite_values_are_refused_and_the_old_values_kept() {
     let fmu = cs();
     assert_eq!(fmu.set(&[vr("u1")], &[3.0]), OK);
     fmu.init();
+    let saved = fmu.save();
+    let x_u = fmu.get(&[vr("X_u")]);
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         assert_eq!(fmu.set(&[vr("u1"), vr("u2")], &[5.0, bad]), ERROR);
+        // Read in state Error, where the getters answer.
         assert_eq!(fmu.get(&[vr("u1"), vr("u2")]), (OK, vec![3.0, 0.0]));
+        fmu.recover(saved, &format!("u2 = {bad}"));
         assert_eq!(fmu.set(&[vr("X_u")], &[bad]), ERROR);
+        assert_eq!(fmu.get(&[vr("X_u")]), x_u);
+        fmu.recover(saved, &format!("X_u = {bad}"));
     }
     fmu.log
         .assert_error(&["fmi3SetFloat64", "u2", "not a finite number"]);
+    fmu.log
+        .assert_error(&["fmi3SetFloat64", "X_u", "not a finite number"]);
     // Fixed parameters are fixed after initialization.
     assert_eq!(fmu.set(&[vr("m")], &[3.0]), ERROR);
     fmu.log.assert_error(&["fmi3SetFloat64", "fixed"]);
+    fmu.recover(saved, "m = 3");
 }
 
 #[test]
@@ -1182,18 +1270,25 @@ fn stop_times_before_the_start_or_not_finite_are_refused_and_enforced() {
 fn do_step_checks_the_step_size_the_communication_point_and_the_stop_slack() {
     let fmu = cs();
     fmu.init();
+    // Each refusal moves the instance to state Error; a state saved before
+    // it brings it back.
+    let at_start = fmu.save();
     for h in [0.0, -0.01, f64::NAN, f64::INFINITY] {
         assert_eq!(fmu.step(0.0, h).0, ERROR, "step {h}");
         fmu.log
             .assert_error(&["fmi3DoStep", "communicationStepSize"]);
+        fmu.recover(at_start, &format!("step {h}"));
     }
     // The importer's time may differ from the FMU's by a thousandth of the
     // step (plus 64 ulps of the time): adopted within, refused beyond.
     assert_eq!(fmu.step(0.0, 0.01), (OK, 0.01));
+    let after_one = fmu.save();
     assert_eq!(fmu.step(0.01 + 2e-5, 0.01).0, ERROR);
+    fmu.recover(after_one, "from 0.01 + 2e-5");
     assert_eq!(fmu.step(0.01 - 2e-5, 0.01).0, ERROR);
     fmu.log
         .assert_error(&["fmi3DoStep", "currentCommunicationPoint"]);
+    fmu.recover(after_one, "from 0.01 - 2e-5");
     let (s, last) = fmu.step(0.01 + 5e-6, 0.01);
     assert_eq!(s, OK);
     assert!(
@@ -1205,7 +1300,9 @@ fn do_step_checks_the_step_size_the_communication_point_and_the_stop_slack() {
     let late = cs();
     assert_eq!(late.enter_init(None, 1e6, None), OK);
     assert_eq!(late.call("fmi3ExitInitializationMode"), OK);
+    let late_start = late.save();
     assert_eq!(late.step(1e6 + 3e-8, 1e-6).0, ERROR);
+    late.recover(late_start, "from 1e6 + 3e-8");
     assert_eq!(late.step(1e6 + 5e-9, 1e-6).0, OK);
     // A step may end past stopTime by that slack, inclusive: from 0 a step
     // of 1 s ends at stopTime + 0.001 exactly.
@@ -1214,8 +1311,10 @@ fn do_step_checks_the_step_size_the_communication_point_and_the_stop_slack() {
     let bounded = cs();
     assert_eq!(bounded.enter_init(None, 0.0, Some(stop)), OK);
     assert_eq!(bounded.call("fmi3ExitInitializationMode"), OK);
+    let bounded_start = bounded.save();
     assert_eq!(bounded.step(0.0, 1.0 + 1e-6).0, ERROR);
     bounded.log.assert_error(&["fmi3DoStep", "past stopTime"]);
+    bounded.recover(bounded_start, "past stopTime");
     assert_eq!(bounded.step(0.0, 1.0).0, OK);
 }
 
@@ -1257,6 +1356,9 @@ fn a_state_saved_before_initialization_restores_as_such() {
     assert_eq!(s, OK, "{:#?}", fmu.log.0.lock().unwrap());
     assert_eq!(fmu.get(&[vr("x")]).0, ERROR);
     fmu.log.assert_error(&["fmi3GetFloat64", "Instantiated"]);
+    // The refusal moved the instance to state Error; the state saved in
+    // Instantiated brings it back there once more.
+    fmu.recover(saved, "fmi3GetFloat64 in Instantiated");
     fmu.init();
     assert_eq!(fmu.get(&[vr("x")]), (OK, vec![0.0]));
 }
