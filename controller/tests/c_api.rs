@@ -36,10 +36,9 @@ fn assert_error(fmu: &Fmu, parts: &[&str]) {
     );
 }
 
-/// The instance is in state Error after a refusal: the log says so, and
-/// the next step is refused naming the state, changing nothing.
+/// The instance is in state Error after a refusal: the next step is
+/// refused naming the state, changing nothing.
 fn assert_in_error_state(fmu: &Fmu) {
-    assert_error(fmu, &["the instance is now in state Error"]);
     let before = fmu
         .fingerprint()
         .expect("fmi2GetFMUstate works in state Error");
@@ -198,6 +197,11 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
     let fmu = Fmu::new("sequence");
     assert_eq!(fmu.step(0.0, 0.02), ERROR);
     assert_error(&fmu, &["fmi2DoStep", "Instantiated"]);
+    // The error moved the instance to state Error, saying so once.
+    assert_error(
+        &fmu,
+        &["fmi2DoStep", "the instance is now in state Error", "Reset"],
+    );
     assert_in_error_state(&fmu);
     // fmi2Reset goes back to Instantiated.
     assert_eq!(fmu.reset(), OK);

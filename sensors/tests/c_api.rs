@@ -7,7 +7,9 @@
 //! description and the binary agree on every variable; the calling sequence,
 //! NULL pointers, unknown value references, non-finite values, fixed
 //! parameters after initialization and bad parameters are refused with a log
-//! line that names the problem, leaving the instance usable; FMU states
+//! line that names the problem, leaving every value unchanged and the
+//! instance in state Error (FMI 2.0.4 §2.1.3), from which fmi2Reset or
+//! fmi2SetFMUstate make it usable again; FMU states
 //! round-trip (also serialized, across instances) and continue the noise
 //! sequence bit for bit; corrupt and forged states are refused; a long
 //! random call sequence never crashes the host.
@@ -56,6 +58,36 @@ fn assert_error(fmu: &Fmu, parts: &[&str]) {
         "no error log containing {parts:?}; the log holds {:#?}",
         fmu.importer.entries()
     );
+}
+
+/// The instance is in state Error after a refusal: the next step is
+/// refused naming the state, changing nothing.
+fn assert_in_error_state(fmu: &Fmu) {
+    let before = fmu
+        .fingerprint()
+        .expect("fmi2GetFMUstate works in state Error");
+    let seen = fmu.importer.entries().len();
+    assert_eq!(fmu.step(0.0, 0.02), ERROR, "a step in state Error");
+    let new = &fmu.importer.entries()[seen..];
+    assert!(
+        new.iter().any(|e| e.status == ERROR
+            && e.message
+                .contains("fmi2DoStep must not be called in state Error")),
+        "the step was not refused for state Error: {new:#?}"
+    );
+    assert_eq!(
+        fmu.fingerprint(),
+        Some(before),
+        "a refused step changed the instance"
+    );
+}
+
+/// Everything an FMU state of the sensors records except the envelope
+/// (header with the calling-sequence state, checksum): what a refusal must
+/// leave unchanged even though it moves the instance to state Error.
+fn body(fingerprint: &[u8]) -> &[u8] {
+    const HEADER: usize = 20;
+    &fingerprint[HEADER..fingerprint.len() - 4]
 }
 
 fn value(fmu: &Fmu, name: &str) -> f64 {
@@ -126,6 +158,8 @@ fn the_model_description_and_the_binary_agree_on_every_variable() {
             other => panic!("{}: unexpected type {other}", v.name),
         }
     }
+    let mut entered = null_mut();
+    assert_eq!(fmu.get_state(&mut entered), OK);
     for probe in 0..1000u32 {
         let declared = |kind: &str| vars.iter().any(|v| v.vr == probe && v.kind == kind);
         let (real, _) = fmu.get(&[probe]);
@@ -135,6 +169,11 @@ fn the_model_description_and_the_binary_agree_on_every_variable() {
         assert_eq!(int == OK, declared("Integer"), "Integer vr {probe}");
         assert_eq!(string == OK, declared("String"), "String vr {probe}");
     }
+    // The refused probes left the instance in state Error; the state saved
+    // in initialization mode makes it usable again.
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(entered), OK);
+    assert_eq!(fmu.free_state(&mut entered), OK);
     for name in INPUTS {
         assert_eq!(var(name).causality, "input", "{name}");
     }
@@ -157,6 +196,8 @@ fn the_model_description_and_the_binary_agree_on_every_variable() {
 fn causality_and_variability_are_enforced_after_initialization() {
     let fmu = Fmu::new("access");
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
     for v in variables() {
         let status = match v.kind.as_str() {
             "Real" => {
@@ -183,8 +224,11 @@ fn causality_and_variability_are_enforced_after_initialization() {
         );
         if !settable {
             assert_error(&fmu, &[&v.name]);
+            assert_in_error_state(&fmu);
+            assert_eq!(fmu.set_state(initialized), OK, "{}", v.name);
         }
     }
+    assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
 #[test]
@@ -192,24 +236,64 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
     let fmu = Fmu::new("sequence");
     assert_eq!(fmu.step(0.0, 0.02), ERROR);
     assert_error(&fmu, &["fmi2DoStep", "Instantiated"]);
+    // The error moved the instance to state Error, saying so once.
+    assert_error(
+        &fmu,
+        &["fmi2DoStep", "the instance is now in state Error", "Reset"],
+    );
+    assert_in_error_state(&fmu);
+    // fmi2Reset goes back to Instantiated.
+    assert_eq!(fmu.reset(), OK);
+    fmu.importer.clear();
     assert_eq!(fmu.exit(), ERROR);
-    assert_error(&fmu, &["fmi2ExitInitializationMode"]);
+    assert_error(&fmu, &["fmi2ExitInitializationMode", "Instantiated"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.reset(), OK);
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
+    fmu.importer.clear();
     assert_eq!(fmu.setup(0.0, None), ERROR);
+    assert_error(&fmu, &["fmi2SetupExperiment"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
     let api = api();
     let one = vr("x");
     let mut v = 0.0;
+    fmu.importer.clear();
     // SAFETY: NULL instance and NULL arrays are the arguments under test;
     // the other pointers are valid for one element.
     unsafe {
         assert_eq!((api.do_step)(null_mut(), 0.0, 0.02, TRUE), ERROR);
         assert_eq!((api.get_real)(null_mut(), &one, 1, &mut v), ERROR);
         (api.free_instance)(null_mut());
+    }
+    // A NULL instance reaches no instance: this one is still usable.
+    assert!(
+        fmu.importer.entries().is_empty(),
+        "{:#?}",
+        fmu.importer.entries()
+    );
+    assert_eq!(feed(&fmu, 0.0, 0.02, motion(0)), OK);
+    assert_eq!(fmu.set_state(initialized), OK);
+    // SAFETY: as above.
+    unsafe {
         assert_eq!((api.get_real)(fmu.c, null(), 1, &mut v), ERROR);
-        assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
     }
     assert_error(&fmu, &["fmi2GetReal", "NULL"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
+    fmu.importer.clear();
+    // SAFETY: as above.
+    unsafe {
+        assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
+    }
+    assert_error(&fmu, &["fmi2SetReal", "NULL"]);
+    assert_in_error_state(&fmu);
+    // Usable again after fmi2SetFMUstate.
+    assert_eq!(fmu.set_state(initialized), OK);
     assert_eq!(feed(&fmu, 0.0, 0.02, motion(0)), OK);
+    assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
 #[test]
@@ -217,16 +301,26 @@ fn non_finite_values_and_bad_parameters_are_refused_naming_the_variable() {
     let fmu = Fmu::new("values");
     assert_eq!(fmu.setup(0.0, None), OK);
     assert_eq!(fmu.enter(), OK);
+    let mut entered = null_mut();
+    assert_eq!(fmu.get_state(&mut entered), OK);
     assert_eq!(fmu.set(&[vr("gyro_noise_density")], &[f64::NAN]), ERROR);
     assert_error(&fmu, &["fmi2SetReal", "gyro_noise_density", "NaN"]);
     assert_eq!(
         value(&fmu, "gyro_noise_density"),
         start("gyro_noise_density")
     );
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(entered), OK);
+    fmu.importer.clear();
     assert_eq!(fmu.set(&[vr("psi")], &[f64::INFINITY]), ERROR);
     assert_error(&fmu, &["fmi2SetReal", "psi"]);
+    assert_eq!(value(&fmu, "psi"), start("psi"));
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(entered), OK);
     // A negative period: refused at fmi2ExitInitializationMode, fixable.
     assert_eq!(fmu.set(&[vr("dvl_period")], &[-0.2]), OK);
+    let mut bad_period = null_mut();
+    assert_eq!(fmu.get_state(&mut bad_period), OK);
     assert_eq!(fmu.exit(), ERROR);
     assert_error(
         &fmu,
@@ -236,9 +330,15 @@ fn non_finite_values_and_bad_parameters_are_refused_naming_the_variable() {
             "positive",
         ],
     );
+    assert_in_error_state(&fmu);
+    // Back in initialization mode with the state saved there, fixable.
+    assert_eq!(fmu.set_state(bad_period), OK);
+    assert_eq!(value(&fmu, "dvl_period"), -0.2);
     assert_eq!(fmu.set(&[vr("dvl_period")], &[0.2]), OK);
     assert_eq!(fmu.exit(), OK);
     assert_eq!(feed(&fmu, 0.0, 0.02, motion(1)), OK);
+    assert_eq!(fmu.free_state(&mut bad_period), OK);
+    assert_eq!(fmu.free_state(&mut entered), OK);
 }
 
 #[test]
@@ -397,11 +497,27 @@ fn corrupt_or_forged_fmu_states_are_refused() {
     let mut foreign = 0x1234_usize as FmuState;
     assert_eq!(fmu.set_state(foreign), ERROR);
     assert_eq!(fmu.free_state(&mut foreign), ERROR);
+    // The refusals moved the instance to state Error and changed nothing
+    // else: neither what it holds nor the saved state.
+    let fingerprint = fingerprint.expect("fingerprint");
+    let now = fmu
+        .fingerprint()
+        .expect("fmi2GetFMUstate works in state Error");
     assert_eq!(
-        fmu.fingerprint(),
-        fingerprint,
+        body(&now),
+        body(&fingerprint),
         "a refusal changed the instance"
     );
+    assert_ne!(now, fingerprint, "the calling-sequence state is Error");
+    assert_in_error_state(&fmu);
+    assert_eq!(
+        fmu.serialize(state),
+        Some(good),
+        "a refusal changed the saved state"
+    );
+    assert_eq!(fmu.set_state(state), OK);
+    assert_eq!(fmu.fingerprint(), Some(fingerprint));
+    assert_eq!(feed(&fmu, 0.2, 0.02, motion(10)), OK);
     assert_eq!(fmu.free_state(&mut state), OK);
 }
 
@@ -412,6 +528,12 @@ fn a_long_random_call_sequence_never_takes_the_host_down() {
     for round in 0..20 {
         let fmu = Fmu::new("random");
         let mut t = 0.0;
+        // After an error the importer goes on as the standard allows: by
+        // fmi2Reset in even rounds, in odd rounds by fmi2SetFMUstate to the
+        // state saved after the last successful step (or at instantiation).
+        let mut saved = null_mut();
+        let mut saved_t = 0.0;
+        assert_eq!(fmu.get_state(&mut saved), OK);
         for _ in 0..300 {
             let pick = rng.next_byte();
             let x = f64::from(rng.next_byte()) - 128.0;
@@ -440,11 +562,26 @@ fn a_long_random_call_sequence_never_takes_the_host_down() {
             };
             assert!((0..=5).contains(&status), "status {status}");
             statuses[status as usize] += 1;
+            if status == OK && pick % 11 == 3 {
+                assert_eq!(fmu.get_state(&mut saved), OK);
+                saved_t = t;
+            }
             let (s, values) = fmu.get(&vrs(&OUTPUTS));
             if s == OK {
                 assert!(values.iter().all(|v| v.is_finite()), "{values:?}");
             }
+            if (status == ERROR || s == ERROR) && rng.next_byte() % 2 == 0 {
+                assert_eq!(fmu.step(t, 0.02), ERROR, "a step in state Error");
+                if round % 2 == 0 {
+                    assert_eq!(fmu.reset(), OK, "fmi2Reset after an error");
+                    t = 0.0;
+                } else {
+                    assert_eq!(fmu.set_state(saved), OK, "fmi2SetFMUstate after an error");
+                    t = saved_t;
+                }
+            }
         }
+        assert_eq!(fmu.free_state(&mut saved), OK);
     }
     assert!(
         statuses[OK as usize] > 1000,

@@ -6,9 +6,11 @@
 //! The plant's and the controller's hardening checks, applied to the
 //! tether: the model description and the binary agree on every variable;
 //! the calling sequence, NULL pointers, unknown value references,
-//! non-finite values and fixed parameters after initialization are refused;
-//! bad parameters are refused at initialization with a message naming the
-//! parameter; FMU states round-trip (also serialized, across instances) and
+//! non-finite values and fixed parameters after initialization are refused,
+//! leaving the instance in state Error (FMI 2.0.4 §2.1.3), from which
+//! fmi2Reset or fmi2SetFMUstate make it usable again; parameters outside
+//! their declared range are refused when set, other bad parameters at
+//! initialization, with a message naming the parameter; FMU states round-trip (also serialized, across instances) and
 //! corrupt ones are refused; a long random call sequence never crashes the
 //! host.
 //!
@@ -31,6 +33,52 @@ fn assert_error(fmu: &Fmu, parts: &[&str]) {
         "no error log containing {parts:?}; the log holds {:#?}",
         fmu.importer.entries()
     );
+}
+
+/// The instance is in state Error after a refusal: the next step is
+/// refused naming the state, changing nothing.
+fn assert_in_error_state(fmu: &Fmu) {
+    let before = fmu
+        .fingerprint()
+        .expect("fmi2GetFMUstate works in state Error");
+    let seen = fmu.importer.entries().len();
+    assert_eq!(fmu.step(0.0, 0.02), ERROR, "a step in state Error");
+    let new = &fmu.importer.entries()[seen..];
+    assert!(
+        new.iter().any(|e| e.status == ERROR
+            && e.message
+                .contains("fmi2DoStep must not be called in state Error")),
+        "the step was not refused for state Error: {new:#?}"
+    );
+    assert_eq!(
+        fmu.fingerprint(),
+        Some(before),
+        "a refused step changed the instance"
+    );
+}
+
+/// Everything an FMU state of the tether records except the envelope
+/// (header with the calling-sequence state, checksum): what a refusal must
+/// leave unchanged even though it moves the instance to state Error.
+fn body(fingerprint: &[u8]) -> &[u8] {
+    const HEADER: usize = 20;
+    &fingerprint[HEADER..fingerprint.len() - 4]
+}
+
+/// The declared `[min, max]` of `name` in the model description, as the
+/// layer's range message writes it.
+fn declared_range(name: &str) -> String {
+    let xml = model_description();
+    let at = xml
+        .find(&format!("name=\"{name}\""))
+        .unwrap_or_else(|| panic!("no variable {name}"));
+    let chunk = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
+    let attr = |key: &str| -> f64 {
+        let from = chunk.find(&format!(" {key}=\"")).expect(key) + key.len() + 3;
+        let len = chunk[from..].find('"').unwrap();
+        chunk[from..from + len].parse().unwrap()
+    };
+    format!("[{}, {}]", attr("min"), attr("max"))
 }
 
 fn value(fmu: &Fmu, name: &str) -> f64 {
@@ -143,6 +191,8 @@ fn after_initialization_the_outputs_are_the_initial_shapes() {
 fn causality_and_variability_are_enforced_after_initialization() {
     let fmu = Fmu::new("access");
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
     for v in variables() {
         let status = match v.kind.as_str() {
             "Real" => {
@@ -164,8 +214,11 @@ fn causality_and_variability_are_enforced_after_initialization() {
         );
         if !settable {
             assert_error(&fmu, &[&v.name]);
+            assert_in_error_state(&fmu);
+            assert_eq!(fmu.set_state(initialized), OK, "{}", v.name);
         }
     }
+    assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
 #[test]
@@ -173,29 +226,72 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
     let fmu = Fmu::new("sequence");
     assert_eq!(fmu.step(0.0, 0.02), ERROR);
     assert_error(&fmu, &["fmi2DoStep", "Instantiated"]);
+    // The error moved the instance to state Error, saying so once.
+    assert_error(
+        &fmu,
+        &["fmi2DoStep", "the instance is now in state Error", "Reset"],
+    );
+    assert_in_error_state(&fmu);
+    // fmi2Reset goes back to Instantiated.
+    assert_eq!(fmu.reset(), OK);
+    fmu.importer.clear();
     assert_eq!(fmu.exit(), ERROR);
+    assert_error(&fmu, &["fmi2ExitInitializationMode", "Instantiated"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.reset(), OK);
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
+    fmu.importer.clear();
     assert_eq!(fmu.setup(0.0, None), ERROR);
+    assert_error(&fmu, &["fmi2SetupExperiment"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
     let api = api();
     let one = vr("att_n");
     let mut v = 0.0;
+    fmu.importer.clear();
     // SAFETY: NULL instance and NULL arrays are the arguments under test;
     // the other pointers are valid for one element.
     unsafe {
         assert_eq!((api.do_step)(null_mut(), 0.0, 0.02, TRUE), ERROR);
         assert_eq!((api.get_real)(null_mut(), &one, 1, &mut v), ERROR);
         (api.free_instance)(null_mut());
+    }
+    // A NULL instance reaches no instance: this one is still usable.
+    assert!(
+        fmu.importer.entries().is_empty(),
+        "{:#?}",
+        fmu.importer.entries()
+    );
+    assert_eq!(feed(&fmu, 0.0, 0), OK);
+    assert_eq!(fmu.set_state(initialized), OK);
+    // SAFETY: as above.
+    unsafe {
         assert_eq!((api.get_real)(fmu.c, null(), 1, &mut v), ERROR);
-        assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
     }
     assert_error(&fmu, &["fmi2GetReal", "NULL"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
+    fmu.importer.clear();
+    // SAFETY: as above.
+    unsafe {
+        assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
+    }
+    assert_error(&fmu, &["fmi2SetReal", "NULL"]);
+    assert_in_error_state(&fmu);
+    // Usable again after fmi2SetFMUstate.
+    assert_eq!(fmu.set_state(initialized), OK);
     assert_eq!(feed(&fmu, 0.0, 0), OK);
+    assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
 #[test]
 fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged() {
     let fmu = Fmu::new("values");
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
     assert_eq!(fmu.set(&[vr("current_n"), 9999], &[0.5, 1.0]), ERROR);
     assert_error(&fmu, &["fmi2SetReal", "9999"]);
     assert_eq!(
@@ -203,78 +299,122 @@ fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged
         0.0,
         "a refused call set current_n"
     );
+    assert_in_error_state(&fmu);
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-        assert_eq!(fmu.set(&[vr("att_n")], &[bad]), ERROR);
+        assert_eq!(fmu.set_state(initialized), OK);
+        fmu.importer.clear();
+        assert_eq!(fmu.set(&[vr("att_n")], &[bad]), ERROR, "{bad}");
+        assert_error(&fmu, &["fmi2SetReal", "att_n"]);
+        if bad.is_nan() {
+            assert_error(&fmu, &["fmi2SetReal", "att_n", "NaN"]);
+        }
+        assert_in_error_state(&fmu);
     }
-    assert_error(&fmu, &["fmi2SetReal", "att_n", "NaN"]);
     assert_eq!(value(&fmu, "att_n"), 12.0);
+    assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
 #[test]
 fn bad_parameters_are_refused_at_initialization_naming_the_parameter() {
-    let reals: [(&str, f64, &str); 8] = [
-        ("EA", 0.0, "EA = 0 must be positive"),
-        ("EA", -5.0, "EA = -5 must be positive"),
-        ("length", 0.0, "length = 0 must be positive"),
-        ("diameter", -0.01, "diameter = -0.01 must be positive"),
-        (
-            "mass_per_length",
-            0.0,
-            "mass_per_length = 0 must be positive",
-        ),
-        ("Cdn", -1.0, "Cdn = -1 must be non-negative"),
-        ("Can", -0.5, "Can = -0.5 must be non-negative"),
-        ("rho", -1000.0, "rho = -1000 must be non-negative"),
+    // Outside the declared range: refused at once by fmi2SetReal /
+    // fmi2SetInteger (before: at fmi2ExitInitializationMode, with the
+    // model's own message), the previous value kept.
+    let reals: [(&str, f64); 8] = [
+        ("EA", 0.0),
+        ("EA", -5.0),
+        ("length", 0.0),
+        ("diameter", -0.01),
+        ("Cdn", -1.0),
+        ("Can", -0.5),
+        ("rho", -1000.0),
+        ("seabed_stiffness", -1.0),
     ];
-    for (name, bad, message) in reals {
+    for (name, bad) in reals {
         let fmu = Fmu::new("bad");
-        let good = start(name);
-        assert_eq!(fmu.set(&[vr(name)], &[bad]), OK);
-        assert_eq!(fmu.setup(0.0, None), OK);
-        assert_eq!(fmu.enter(), OK);
-        assert_eq!(fmu.exit(), ERROR, "{name} = {bad}");
-        assert_error(&fmu, &["fmi2ExitInitializationMode", message]);
-        // Fixable while in initialization mode.
-        assert_eq!(fmu.set(&[vr(name)], &[good]), OK);
-        assert_eq!(fmu.exit(), OK, "{name} restored");
-        assert_eq!(feed(&fmu, 0.0, 0), OK);
+        assert_eq!(fmu.set(&[vr(name)], &[bad]), ERROR, "{name} = {bad}");
+        let what = format!(
+            "{name} = {bad} is outside its range {}",
+            declared_range(name)
+        );
+        assert_error(&fmu, &["fmi2SetReal", &what, "the previous value is kept"]);
+        assert_eq!(value(&fmu, name), start(name), "{name}");
+        assert_in_error_state(&fmu);
+        // Usable again after fmi2Reset.
+        assert_eq!(fmu.reset(), OK);
+        fmu.initialize();
+        assert_eq!(feed(&fmu, 0.0, 0), OK, "{name}");
     }
-    let integers: [(&str, i32, &str); 4] = [
-        ("segments", 0, "segments = 0 must be between 1 and 50"),
-        ("segments", -3, "segments = -3 must be between 1 and 50"),
-        ("segments", 51, "segments = 51 must be between 1 and 50"),
-        (
-            "seabed_contact",
-            2,
-            "seabed_contact = 2 must be 0 (off) or 1 (on)",
-        ),
+    let integers: [(&str, i32); 4] = [
+        ("segments", 0),
+        ("segments", -3),
+        ("segments", 51),
+        ("seabed_contact", 2),
     ];
-    for (name, bad, message) in integers {
+    for (name, bad) in integers {
         let fmu = Fmu::new("bad");
-        assert_eq!(fmu.set_int(vr(name), bad), OK);
-        assert_eq!(fmu.setup(0.0, None), OK);
-        assert_eq!(fmu.enter(), OK);
-        assert_eq!(fmu.exit(), ERROR, "{name} = {bad}");
-        assert_error(&fmu, &["fmi2ExitInitializationMode", message]);
+        assert_eq!(fmu.set_int(vr(name), bad), ERROR, "{name} = {bad}");
+        let what = format!(
+            "{name} = {bad} is outside its range {}",
+            declared_range(name)
+        );
+        assert_error(
+            &fmu,
+            &["fmi2SetInteger", &what, "the previous value is kept"],
+        );
+        assert_eq!(fmu.get_int(vr(name)), (OK, start(name) as i32), "{name}");
+        assert_in_error_state(&fmu);
     }
-    // seabed_stiffness is checked only when the contact is on.
-    let fmu = Fmu::new("bed");
-    assert_eq!(fmu.set_int(vr("seabed_contact"), 1), OK);
-    assert_eq!(fmu.set(&[vr("seabed_stiffness")], &[-1.0]), OK);
+    // In range but invalid: refused at fmi2ExitInitializationMode with the
+    // model's message, fixable in initialization mode.
+    let fmu = Fmu::new("bad");
+    let name = "mass_per_length";
+    assert_eq!(fmu.set(&[vr(name)], &[0.0]), OK);
     assert_eq!(fmu.setup(0.0, None), OK);
     assert_eq!(fmu.enter(), OK);
-    assert_eq!(fmu.exit(), ERROR);
-    assert_error(&fmu, &["seabed_stiffness = -1 must be non-negative"]);
+    let mut entered = null_mut();
+    assert_eq!(fmu.get_state(&mut entered), OK);
+    assert_eq!(fmu.exit(), ERROR, "{name} = 0");
+    assert_error(
+        &fmu,
+        &[
+            "fmi2ExitInitializationMode",
+            "mass_per_length = 0 must be positive",
+        ],
+    );
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(entered), OK);
+    assert_eq!(value(&fmu, name), 0.0);
+    assert_eq!(fmu.set(&[vr(name)], &[start(name)]), OK);
+    assert_eq!(fmu.exit(), OK, "{name} restored");
+    assert_eq!(feed(&fmu, 0.0, 0), OK);
+    assert_eq!(fmu.free_state(&mut entered), OK);
 }
 
 #[test]
-fn a_step_beyond_the_substep_limit_is_refused_and_the_instance_stays_usable() {
+fn a_step_beyond_the_substep_limit_is_refused_and_set_fmu_state_makes_the_instance_usable_again() {
     let fmu = Fmu::new("long");
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
+    let fingerprint = fmu.fingerprint().expect("fingerprint");
     // The default line needs ~85 substeps per 0.02 s: 10^6 are 235 s.
     assert_eq!(fmu.step(0.0, 1000.0), ERROR);
     assert_error(&fmu, &["fmi2DoStep", "substeps", "1000000"]);
+    // Nothing moved (the time, the line, the outputs): only the state is Error.
+    let now = fmu
+        .fingerprint()
+        .expect("fmi2GetFMUstate works in state Error");
+    assert_eq!(
+        body(&now),
+        body(&fingerprint),
+        "the refused step changed the instance"
+    );
+    assert_ne!(now, fingerprint, "the calling-sequence state is Error");
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
+    assert_eq!(fmu.fingerprint(), Some(fingerprint));
     assert_eq!(fmu.time(), Some(0.0));
+    assert_eq!(fmu.free_state(&mut initialized), OK);
     assert_eq!(feed(&fmu, 0.0, 0), OK);
     let (status, n) = fmu.get_int(vr("substeps"));
     assert_eq!(status, OK);
@@ -380,6 +520,14 @@ fn corrupt_or_truncated_fmu_states_are_refused() {
         assert_eq!(fmu.deserialize(&bad, &mut slot), ERROR, "byte {i} flipped");
     }
     assert_eq!(value(&fmu, "F_ext_n"), before);
+    assert_in_error_state(&fmu);
+    assert_eq!(
+        fmu.serialize(state),
+        Some(good),
+        "a refusal changed the saved state"
+    );
+    assert_eq!(fmu.set_state(state), OK);
+    assert_eq!(feed(&fmu, 0.02, 4), OK);
     assert_eq!(fmu.free_state(&mut state), OK);
 }
 
@@ -390,6 +538,12 @@ fn a_long_random_call_sequence_never_takes_the_host_down() {
     for round in 0..10 {
         let fmu = Fmu::new("random");
         let mut t = 0.0;
+        // After an error the importer goes on as the standard allows: by
+        // fmi2Reset in even rounds, in odd rounds by fmi2SetFMUstate to the
+        // state saved after the last successful step (or at instantiation).
+        let mut saved = null_mut();
+        let mut saved_t = 0.0;
+        assert_eq!(fmu.get_state(&mut saved), OK);
         for _ in 0..300 {
             let pick = rng.next_byte();
             let x = f64::from(rng.next_byte()) - 128.0;
@@ -418,11 +572,26 @@ fn a_long_random_call_sequence_never_takes_the_host_down() {
             };
             assert!((0..=5).contains(&status), "status {status}");
             statuses[status as usize] += 1;
+            if status == OK && pick % 11 == 3 {
+                assert_eq!(fmu.get_state(&mut saved), OK);
+                saved_t = t;
+            }
             let (s, values) = fmu.get(&vrs(&FORCES));
             if s == OK {
                 assert!(values.iter().all(|v| v.is_finite()), "{values:?}");
             }
+            if (status == ERROR || s == ERROR) && rng.next_byte() % 2 == 0 {
+                assert_eq!(fmu.step(t, 0.02), ERROR, "a step in state Error");
+                if round % 2 == 0 {
+                    assert_eq!(fmu.reset(), OK, "fmi2Reset after an error");
+                    t = 0.0;
+                } else {
+                    assert_eq!(fmu.set_state(saved), OK, "fmi2SetFMUstate after an error");
+                    t = saved_t;
+                }
+            }
         }
+        assert_eq!(fmu.free_state(&mut saved), OK);
     }
     assert!(
         statuses[OK as usize] > 500,
