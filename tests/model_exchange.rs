@@ -361,12 +361,20 @@ fn inputs_and_lag_states_act_through_the_first_order_law() {
         assert_eq!(dx[13], (k_fwd * u1 - x[13]) / tau);
         assert_eq!(dx[14], (k_rev * u2 - x[14]) / tau2);
     }
-    // Tunable parameters: refused in Continuous-Time Mode, taken in Event Mode.
+    // Tunable parameters: refused in Continuous-Time Mode (which moves the
+    // instance to state Error; the FMU state saved before brings it back),
+    // taken in Event Mode.
+    let mut saved: FmuState = std::ptr::null_mut();
+    assert_eq!(fmu.get_state(&mut saved), OK);
     assert_eq!(fmu.set_named("t1_k_fwd", 2.0 * k_fwd), ERROR);
     assert!(fmu
         .importer
         .error_with(&["t1_k_fwd", "Continuous-Time Mode", "fmi2EnterEventMode"])
         .is_some());
+    assert_eq!(fmu.get(&[vr("t1_k_fwd")]), (OK, vec![k_fwd]));
+    assert!(fmu.in_error_state_me());
+    assert_eq!(fmu.set_state(saved), OK);
+    assert_eq!(fmu.free_state(&mut saved), OK);
     assert_eq!(fmu.call(api().enter_event_mode), OK);
     assert_eq!(fmu.set_named("t1_k_fwd", 2.0 * k_fwd), OK);
     fmu.to_continuous_time();
@@ -607,6 +615,18 @@ fn bad_directional_derivative_calls_are_refused_naming_the_problem() {
 fn continuous_state_calls_check_their_arguments() {
     let fmu = me_instance("bad states", &[]);
     let (_, x) = fmu.read_array(api().get_continuous_states, 16);
+    // Each refusal moves the instance to state Error; the FMU state saved
+    // here (Continuous-Time Mode) brings it back for the next case.
+    let mut saved: FmuState = std::ptr::null_mut();
+    assert_eq!(fmu.get_state(&mut saved), OK);
+    let recover = |what: &str| {
+        assert!(
+            fmu.in_error_state_me(),
+            "{what}: {:#?}",
+            fmu.importer.entries()
+        );
+        assert_eq!(fmu.set_state(saved), OK, "{what}");
+    };
     for (bad, parts) in [
         (x[..15].to_vec(), vec!["nx = 15", "16 continuous states"]),
         (
@@ -633,18 +653,24 @@ fn continuous_state_calls_check_their_arguments() {
             "{parts:?}: {:#?}",
             fmu.importer.entries()
         );
-        let (_, after) = fmu.read_array(api().get_continuous_states, 16);
+        // Read in state Error, where the states can be read.
+        let (status, after) = fmu.read_array(api().get_continuous_states, 16);
+        assert_eq!(status, OK);
         assert_eq!(
             after, x,
             "a refused fmi2SetContinuousStates changes nothing"
         );
+        recover(&format!("{parts:?}"));
     }
     assert_eq!(fmu.read_array(api().get_derivatives, 17).0, ERROR);
+    recover("17 derivatives");
     assert_eq!(
         fmu.read_array(api().get_nominals_of_continuous_states, 3).0,
         ERROR
     );
+    recover("3 nominals");
     assert_eq!(fmu.read_array(api().get_event_indicators, 1).0, ERROR);
+    recover("1 event indicator");
     assert_eq!(fmu.read_array(api().get_event_indicators, 0).0, OK);
     let (status, nominals) = fmu.read_array(api().get_nominals_of_continuous_states, 16);
     assert_eq!((status, nominals), (OK, vec![1.0; 16]));
@@ -654,25 +680,41 @@ fn continuous_state_calls_check_their_arguments() {
             (api().set_continuous_states)(fmu.c, std::ptr::null(), 16),
             ERROR
         );
+        recover("NULL states set");
         assert_eq!(
             (api().get_derivatives)(fmu.c, std::ptr::null_mut(), 16),
             ERROR
         );
+        recover("NULL derivatives");
+        // fmi2NewDiscreteStates is an Event Mode function.
+        assert_eq!(fmu.call(api().enter_event_mode), OK);
         assert_eq!(
             (api().new_discrete_states)(fmu.c, std::ptr::null_mut()),
             ERROR
         );
     }
+    assert!(fmu
+        .importer
+        .error_with(&["fmi2NewDiscreteStates", "NULL"])
+        .is_some());
+    recover("NULL event info");
+    assert_eq!(fmu.free_state(&mut saved), OK);
 }
 
 #[test]
 fn each_interface_refuses_the_others_functions_and_states() {
     let me = me_instance("me", &[]);
+    let mut before: FmuState = std::ptr::null_mut();
+    assert_eq!(me.get_state(&mut before), OK);
     assert_eq!(me.step(0.0, 0.01), ERROR);
     assert!(me
         .importer
         .error_with(&["fmi2DoStep is a Co-Simulation function", "Model Exchange"])
         .is_some());
+    // The refusal moved the instance to state Error; back to Continuous-Time Mode.
+    assert!(me.in_error_state_me());
+    assert_eq!(me.set_state(before), OK);
+    assert_eq!(me.free_state(&mut before), OK);
     let cs = Fmu::new("cs");
     cs.initialize();
     assert_eq!(cs.read_array(api().get_derivatives, 16).0, ERROR);
@@ -706,18 +748,37 @@ fn each_interface_refuses_the_others_functions_and_states() {
 #[test]
 fn the_model_exchange_calling_sequence_is_enforced() {
     let fmu = Fmu::model_exchange("sequence");
+    // Each refusal moves the instance to state Error (issue 20), from which
+    // fmi2Reset or an FMU state saved before brings it back.
     // Before initialization: no states can be set, time cannot be set.
     let x = [0.0; 16];
     assert_eq!(fmu.set_states(&x), ERROR);
+    assert!(fmu.in_error_state_me());
+    assert_eq!(fmu.reset(), OK);
     // SAFETY: `c` is live.
     assert_eq!(unsafe { (api().set_time)(fmu.c, 1.0) }, ERROR);
+    assert!(fmu.in_error_state_me());
+    assert_eq!(fmu.reset(), OK);
     fmu.initialize();
+    let mut in_event_mode: FmuState = std::ptr::null_mut();
+    assert_eq!(fmu.get_state(&mut in_event_mode), OK);
     // Event Mode after initialization: states are set only in Continuous-Time Mode.
     assert_eq!(fmu.set_states(&x), ERROR);
     assert!(fmu
         .importer
         .error_with(&["fmi2SetContinuousStates must not be called in state EventMode"])
         .is_some());
+    assert!(fmu.in_error_state_me());
+    assert_eq!(fmu.set_state(in_event_mode), OK);
+    // Nor the time (only in Continuous-Time Mode, issue 20).
+    // SAFETY: `c` is live.
+    assert_eq!(unsafe { (api().set_time)(fmu.c, 0.0) }, ERROR);
+    assert!(fmu
+        .importer
+        .error_with(&["fmi2SetTime must not be called in state EventMode"])
+        .is_some());
+    assert!(fmu.in_error_state_me());
+    assert_eq!(fmu.set_state(in_event_mode), OK);
     let mut event: c_int = 7;
     let mut terminate: c_int = 7;
     // SAFETY: both out-pointers are live locals.
@@ -725,16 +786,31 @@ fn the_model_exchange_calling_sequence_is_enforced() {
         (api().completed_integrator_step)(fmu.c, TRUE, e, t)
     };
     assert_eq!(completed(&mut event, &mut terminate), ERROR);
+    assert!(fmu.in_error_state_me());
+    assert_eq!(fmu.set_state(in_event_mode), OK);
+    assert_eq!(fmu.free_state(&mut in_event_mode), OK);
     fmu.to_continuous_time();
     assert_eq!(completed(&mut event, &mut terminate), OK);
     assert_eq!((event, terminate), (FALSE, FALSE));
     // SAFETY: `c` is live.
     assert_eq!(unsafe { (api().set_time)(fmu.c, 0.5) }, OK);
+    assert_eq!(completed(&mut event, &mut terminate), OK);
+    let mut at_half: FmuState = std::ptr::null_mut();
+    assert_eq!(fmu.get_state(&mut at_half), OK);
+    // Not back past the last completed integrator step (at t = 0.5).
+    // SAFETY: `c` is live.
+    assert_eq!(unsafe { (api().set_time)(fmu.c, 0.25) }, ERROR);
+    assert!(fmu.importer.error_with(&["fmi2SetTime"]).is_some());
+    assert!(fmu.in_error_state_me());
+    assert_eq!(fmu.set_state(at_half), OK);
     assert_eq!(
         fmu.time(),
         None,
         "fmi2GetRealStatus is a Co-Simulation function"
     );
+    assert!(fmu.in_error_state_me());
+    assert_eq!(fmu.set_state(at_half), OK);
+    assert_eq!(fmu.free_state(&mut at_half), OK);
     assert_eq!(fmu.terminate(), OK);
     assert_eq!(fmu.read_array(api().get_derivatives, 16).0, OK);
     assert_eq!(fmu.reset(), OK);
