@@ -7,8 +7,10 @@
 //! model description and the binary agree on every variable; the calling
 //! sequence, NULL pointers, unknown value references, non-finite values,
 //! fixed parameters after initialization and bad parameters are refused
-//! with a log line that names the problem, leaving the instance unchanged
-//! and usable; FMU states round-trip (also serialized, across instances)
+//! with a log line that names the problem, leaving every value unchanged
+//! and the instance in state Error (FMI 2.0.4 §2.1.3), from which
+//! fmi2Reset or fmi2SetFMUstate make it usable again; FMU states
+//! round-trip (also serialized, across instances)
 //! and corrupt or forged ones are refused; a long random call sequence
 //! never crashes the host.
 //!
@@ -57,6 +59,36 @@ fn assert_error(fmu: &Fmu, parts: &[&str]) {
         "no error log containing {parts:?}; the log holds {:#?}",
         fmu.importer.entries()
     );
+}
+
+/// The instance is in state Error after a refusal: the next step is
+/// refused naming the state, changing nothing.
+fn assert_in_error_state(fmu: &Fmu) {
+    let before = fmu
+        .fingerprint()
+        .expect("fmi2GetFMUstate works in state Error");
+    let seen = fmu.importer.entries().len();
+    assert_eq!(fmu.step(0.0, 0.02), ERROR, "a step in state Error");
+    let new = &fmu.importer.entries()[seen..];
+    assert!(
+        new.iter().any(|e| e.status == ERROR
+            && e.message
+                .contains("fmi2DoStep must not be called in state Error")),
+        "the step was not refused for state Error: {new:#?}"
+    );
+    assert_eq!(
+        fmu.fingerprint(),
+        Some(before),
+        "a refused step changed the instance"
+    );
+}
+
+/// Everything an FMU state of the filter records except the envelope
+/// (header with the calling-sequence state, checksum): what a refusal must
+/// leave unchanged even though it moves the instance to state Error.
+fn body(fingerprint: &[u8]) -> &[u8] {
+    const HEADER: usize = 20;
+    &fingerprint[HEADER..fingerprint.len() - 4]
 }
 
 fn value(fmu: &Fmu, name: &str) -> f64 {
@@ -145,6 +177,8 @@ fn the_model_description_and_the_binary_agree_on_every_variable() {
 fn causality_and_variability_are_enforced_after_initialization() {
     let fmu = Fmu::new("access");
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
     for v in variables() {
         let status = match v.kind.as_str() {
             "Real" => {
@@ -166,8 +200,11 @@ fn causality_and_variability_are_enforced_after_initialization() {
         );
         if !settable {
             assert_error(&fmu, &[&v.name]);
+            assert_in_error_state(&fmu);
+            assert_eq!(fmu.set_state(initialized), OK, "{}", v.name);
         }
     }
+    assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
 #[test]
@@ -175,56 +212,137 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
     let fmu = Fmu::new("sequence");
     assert_eq!(fmu.step(0.0, 0.02), ERROR);
     assert_error(&fmu, &["fmi2DoStep", "Instantiated"]);
+    // The error moved the instance to state Error, saying so once.
+    assert_error(
+        &fmu,
+        &["fmi2DoStep", "the instance is now in state Error", "Reset"],
+    );
+    assert_in_error_state(&fmu);
+    // fmi2Reset goes back to Instantiated.
+    assert_eq!(fmu.reset(), OK);
+    fmu.importer.clear();
     assert_eq!(fmu.exit(), ERROR);
-    assert_error(&fmu, &["fmi2ExitInitializationMode"]);
+    assert_error(&fmu, &["fmi2ExitInitializationMode", "Instantiated"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.reset(), OK);
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
+    fmu.importer.clear();
     assert_eq!(fmu.setup(0.0, None), ERROR);
+    assert_error(&fmu, &["fmi2SetupExperiment"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
 
     let api = api();
     let one = vr("x");
     let mut v = 0.0;
+    fmu.importer.clear();
     // SAFETY: NULL instance and NULL arrays are the arguments under test;
     // the other pointers are valid for one element.
     unsafe {
         assert_eq!((api.do_step)(null_mut(), 0.0, 0.02, TRUE), ERROR);
         assert_eq!((api.get_real)(null_mut(), &one, 1, &mut v), ERROR);
         (api.free_instance)(null_mut());
+    }
+    // A NULL instance reaches no instance: this one is still usable.
+    assert!(
+        fmu.importer.entries().is_empty(),
+        "{:#?}",
+        fmu.importer.entries()
+    );
+    assert_eq!(feed(&fmu, 0, 0.0, 0.02), OK);
+    assert_eq!(fmu.set_state(initialized), OK);
+    // SAFETY: as above.
+    unsafe {
         assert_eq!((api.get_real)(fmu.c, null(), 1, &mut v), ERROR);
-        assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
-        assert_eq!((api.get_real)(fmu.c, null(), 0, null_mut()), OK);
     }
     assert_error(&fmu, &["fmi2GetReal", "NULL"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
+    fmu.importer.clear();
+    // SAFETY: as above.
+    unsafe {
+        assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
+    }
+    assert_error(&fmu, &["fmi2SetReal", "NULL"]);
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
+    // SAFETY: no element is read or written.
+    unsafe {
+        assert_eq!((api.get_real)(fmu.c, null(), 0, null_mut()), OK);
+    }
+    // Usable again after fmi2SetFMUstate.
     assert_eq!(feed(&fmu, 0, 0.0, 0.02), OK);
+    assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
 #[test]
 fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged() {
     let fmu = Fmu::new("values");
     fmu.initialize();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
     assert_eq!(fmu.set(&[vr("gyro_z"), 9999], &[0.2, 1.0]), ERROR);
     assert_error(&fmu, &["fmi2SetReal", "9999"]);
     assert_eq!(value(&fmu, "gyro_z"), 0.0, "a refused call set gyro_z");
+    assert_in_error_state(&fmu);
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-        assert_eq!(fmu.set(&[vr("compass_heading")], &[bad]), ERROR);
-        assert_eq!(fmu.set(&[vr("tau_tilt")], &[bad]), ERROR);
+        for name in ["compass_heading", "tau_tilt"] {
+            assert_eq!(fmu.set_state(initialized), OK);
+            fmu.importer.clear();
+            assert_eq!(fmu.set(&[vr(name)], &[bad]), ERROR, "{name} = {bad}");
+            assert_error(&fmu, &["fmi2SetReal", name]);
+            if bad.is_nan() {
+                assert_error(&fmu, &["fmi2SetReal", name, "NaN"]);
+            }
+            assert_in_error_state(&fmu);
+        }
     }
-    assert_error(&fmu, &["fmi2SetReal", "compass_heading", "NaN"]);
     assert_eq!(value(&fmu, "compass_heading"), 0.0);
     assert_eq!(value(&fmu, "tau_tilt"), 5.0);
+    assert_eq!(fmu.set_state(initialized), OK);
     let mut flag = 0;
     // SAFETY: `flag` is writable; the vr is the argument under test.
     let status = unsafe { (api().get_boolean)(fmu.c, &vr("x"), 1, &mut flag) };
     assert_eq!(status, ERROR, "there are no Boolean variables");
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
 #[test]
 fn bad_parameters_are_refused_at_initialization_naming_the_parameter() {
-    let reals: [(&str, f64, &str); 9] = [
+    // Outside the declared range: refused at once by fmi2SetReal /
+    // fmi2SetInteger (before: at fmi2ExitInitializationMode), value kept.
+    let out_of_range: [(&str, f64, &str); 4] = [
+        ("tau_heading", -2.0, "[0, 1000000]"),
+        ("tau_bias", -1.0, "[0, 1000000]"),
+        ("usbl_gain", 1.5, "[0, 1]"),
+        ("depth_gain", -0.1, "[0, 1]"),
+    ];
+    for (name, bad, range) in out_of_range {
+        let fmu = Fmu::new("range");
+        assert_eq!(fmu.set(&[vr(name)], &[bad]), ERROR, "{name} = {bad}");
+        let what = format!("{name} = {bad} is outside its range {range}");
+        assert_error(&fmu, &["fmi2SetReal", &what, "the previous value is kept"]);
+        assert_eq!(value(&fmu, name), start(name), "{name}");
+        assert_in_error_state(&fmu);
+    }
+    for name in ["accel_compensation", "init_from_sensors"] {
+        let fmu = Fmu::new("flags");
+        assert_eq!(fmu.set_int(vr(name), 2), ERROR, "{name}");
+        let what = format!("{name} = 2 is outside its range [0, 1]");
+        assert_error(
+            &fmu,
+            &["fmi2SetInteger", &what, "the previous value is kept"],
+        );
+        assert_eq!(fmu.get_int(vr(name)), (OK, start(name) as i32), "{name}");
+        assert_in_error_state(&fmu);
+    }
+    // In range (or without one) but invalid: refused at
+    // fmi2ExitInitializationMode.
+    let reals: [(&str, f64, &str); 5] = [
         ("tau_tilt", 0.0, "must be positive"),
-        ("tau_heading", -2.0, "must be positive"),
-        ("tau_bias", -1.0, "tau_bias"),
-        ("usbl_gain", 1.5, "within [0, 1]"),
-        ("depth_gain", -0.1, "within [0, 1]"),
         ("g", 0.0, "must be positive"),
         ("dvl_z", 25.0, "mounting offset"),
         ("theta0", 1.6, "singular"),
@@ -235,22 +353,17 @@ fn bad_parameters_are_refused_at_initialization_naming_the_parameter() {
         assert_eq!(fmu.set(&[vr(name)], &[bad]), OK);
         assert_eq!(fmu.setup(0.0, None), OK);
         assert_eq!(fmu.enter(), OK);
+        let mut entered = null_mut();
+        assert_eq!(fmu.get_state(&mut entered), OK);
         assert_eq!(fmu.exit(), ERROR, "{name} = {bad}");
         assert_error(&fmu, &["fmi2ExitInitializationMode", name, why]);
-        // Fixable in initialization mode.
+        assert_in_error_state(&fmu);
+        // Fixable in initialization mode, restored with fmi2SetFMUstate.
+        assert_eq!(fmu.set_state(entered), OK, "{name}");
+        assert_eq!(value(&fmu, name), bad, "{name}");
         assert_eq!(fmu.set(&[vr(name)], &[start(name)]), OK);
         assert_eq!(fmu.exit(), OK, "{name}");
-    }
-    for name in ["accel_compensation", "init_from_sensors"] {
-        let fmu = Fmu::new("flags");
-        assert_eq!(fmu.set_int(vr(name), 2), OK);
-        assert_eq!(fmu.setup(0.0, None), OK);
-        assert_eq!(fmu.enter(), OK);
-        assert_eq!(fmu.exit(), ERROR, "{name}");
-        assert_error(
-            &fmu,
-            &["fmi2ExitInitializationMode", name, "must be 0 or 1"],
-        );
+        assert_eq!(fmu.free_state(&mut entered), OK);
     }
 }
 
@@ -260,10 +373,15 @@ fn a_bad_gain_after_initialization_is_refused_atomically() {
     fmu.initialize();
     let names = ["tau_heading", "usbl_gain"];
     let before: Vec<f64> = names.iter().map(|n| value(&fmu, n)).collect();
+    let mut initialized = null_mut();
+    assert_eq!(fmu.get_state(&mut initialized), OK);
     assert_eq!(fmu.set(&vrs(&names), &[2.0, -0.5]), ERROR);
     assert_error(&fmu, &["fmi2SetReal", "usbl_gain"]);
     let after: Vec<f64> = names.iter().map(|n| value(&fmu, n)).collect();
     assert_eq!(after, before, "a refused change of two gains applied one");
+    assert_in_error_state(&fmu);
+    assert_eq!(fmu.set_state(initialized), OK);
+    assert_eq!(fmu.free_state(&mut initialized), OK);
     assert_eq!(fmu.set(&vrs(&names), &[2.0, 0.3]), OK);
     assert_eq!(value(&fmu, "usbl_gain"), 0.3);
 }
@@ -417,11 +535,27 @@ fn corrupt_or_foreign_fmu_states_are_refused() {
         )
     };
     assert_eq!(status, ERROR);
+    // The refusals moved the instance to state Error and changed nothing
+    // else: neither what it holds nor the saved state.
+    let fingerprint = fingerprint.expect("fingerprint");
+    let now = fmu
+        .fingerprint()
+        .expect("fmi2GetFMUstate works in state Error");
     assert_eq!(
-        fmu.fingerprint(),
-        fingerprint,
+        body(&now),
+        body(&fingerprint),
         "a refusal changed the instance"
     );
+    assert_ne!(now, fingerprint, "the calling-sequence state is Error");
+    assert_in_error_state(&fmu);
+    assert_eq!(
+        fmu.serialize(state),
+        Some(good),
+        "a refusal changed the saved state"
+    );
+    assert_eq!(fmu.set_state(state), OK);
+    assert_eq!(fmu.fingerprint(), Some(fingerprint));
+    assert_eq!(feed(&fmu, 4, 0.02, 0.02), OK);
     assert_eq!(fmu.free_state(&mut state), OK);
 }
 
@@ -496,6 +630,12 @@ fn a_long_random_call_sequence_never_takes_the_host_down() {
     for round in 0..20 {
         let fmu = Fmu::new("random");
         let mut t = 0.0;
+        // After an error the importer goes on as the standard allows: by
+        // fmi2Reset in even rounds, in odd rounds by fmi2SetFMUstate to the
+        // state saved after the last successful step (or at instantiation).
+        let mut saved = null_mut();
+        let mut saved_t = 0.0;
+        assert_eq!(fmu.get_state(&mut saved), OK);
         for _ in 0..300 {
             let pick = rng.next_byte();
             let x = f64::from(rng.next_byte()) - 128.0;
@@ -525,12 +665,30 @@ fn a_long_random_call_sequence_never_takes_the_host_down() {
             };
             assert!((0..=5).contains(&status), "status {status}");
             statuses[status as usize] += 1;
+            if status == OK && pick % 12 == 3 {
+                assert_eq!(fmu.get_state(&mut saved), OK);
+                saved_t = t;
+            }
             let (s, values) = fmu.get(&vrs(&ESTIMATES));
             if s == OK {
                 assert!(values.iter().all(|v| v.is_finite()), "{values:?}");
-                assert!(values[5] > -std::f64::consts::PI && values[5] <= std::f64::consts::PI);
+                assert!(
+                    values[5] > -std::f64::consts::PI && values[5] <= std::f64::consts::PI,
+                    "{values:?}"
+                );
+            }
+            if (status == ERROR || s == ERROR) && rng.next_byte() % 2 == 0 {
+                assert_eq!(fmu.step(t, 0.02), ERROR, "a step in state Error");
+                if round % 2 == 0 {
+                    assert_eq!(fmu.reset(), OK, "fmi2Reset after an error");
+                    t = 0.0;
+                } else {
+                    assert_eq!(fmu.set_state(saved), OK, "fmi2SetFMUstate after an error");
+                    t = saved_t;
+                }
             }
         }
+        assert_eq!(fmu.free_state(&mut saved), OK);
     }
     assert!(
         statuses[OK as usize] > 1000,
