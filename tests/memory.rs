@@ -467,37 +467,59 @@ unsafe fn me_life_cycle(n: &Names, cb: &fmi2CallbackFunctions, i: usize) -> Resu
         euler_step(c, t, h)?;
         t += h;
 
-        // Refused calls that log.
+        // Refused calls that log. Each moves the instance to state Error
+        // (issue 20), where a further call is refused for the state; the FMU
+        // state saved here (in s2's slot) brings it back, so that each
+        // refusal runs its own check.
         let mut x = [0.0; NX];
         ok(
             fmi2GetContinuousStates(c, x.as_mut_ptr(), NX),
             "fmi2GetContinuousStates",
         )?;
+        ok(
+            fmi2GetFMUstate(c, &mut s2),
+            "fmi2GetFMUstate before the refusals",
+        )?;
+        let recover = |what: &str| -> Result<(), String> {
+            error(
+                fmi2EnterEventMode(c),
+                &format!("fmi2EnterEventMode in state Error (after {what})"),
+            )?;
+            ok(
+                fmi2SetFMUstate(c, s2),
+                &format!("fmi2SetFMUstate after {what}"),
+            )
+        };
         let mut bad = x;
         bad[7] = f64::NAN;
         error(
             fmi2SetContinuousStates(c, bad.as_ptr(), NX),
             "fmi2SetContinuousStates(NaN)",
         )?;
+        recover("fmi2SetContinuousStates(NaN)")?;
         error(
             fmi2SetContinuousStates(c, x.as_ptr(), NX - 1),
             "fmi2SetContinuousStates(nx = 15)",
         )?;
+        recover("fmi2SetContinuousStates(nx = 15)")?;
         bad = x;
         bad[3..7].fill(0.0);
         error(
             fmi2SetContinuousStates(c, bad.as_ptr(), NX),
             "fmi2SetContinuousStates(zero quaternion)",
         )?;
+        recover("fmi2SetContinuousStates(zero quaternion)")?;
         let mut out = 0.0;
         error(
             fmi2GetDirectionalDerivative(c, &9999, 1, &STATES[0], 1, &1.0, &mut out),
             "fmi2GetDirectionalDerivative(unknown 9999)",
         )?;
+        recover("fmi2GetDirectionalDerivative(unknown 9999)")?;
         error(
             fmi2DoStep(c, t, h, FMI2_FALSE),
             "fmi2DoStep on a Model Exchange instance",
         )?;
+        recover("fmi2DoStep on a Model Exchange instance")?;
 
         if i % 4 == 3 {
             // Freed in Continuous-Time Mode with s2 and s3 alive.
@@ -564,7 +586,9 @@ unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), Strin
         fmi2FreeInstance(null_mut());
 
         // An instance with a bad resource URI (a warning is logged), refused
-        // calls, and freed in the middle of initialization.
+        // calls, and freed in the middle of initialization. Each refusal
+        // moves the instance to state Error (issue 20); fmi2Reset brings it
+        // back to Instantiated, so that each refusal runs its own check.
         let bad_uri = c"http://example.invalid/%zz";
         let c = fmi2Instantiate(
             n.name.as_ptr(),
@@ -583,26 +607,35 @@ unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), Strin
             fmi2DoStep(c, 0.0, 0.01, 0),
             "fmi2DoStep before initialization",
         )?;
+        error(
+            fmi2EnterInitializationMode(c),
+            "fmi2EnterInitializationMode in state Error",
+        )?;
+        ok(fmi2Reset(c), "fmi2Reset after fmi2DoStep")?;
         let unknown = [99_999u32];
         let v = [1.0];
         error(
             fmi2SetReal(c, unknown.as_ptr(), 1, v.as_ptr()),
             "fmi2SetReal unknown vr",
         )?;
+        ok(fmi2Reset(c), "fmi2Reset after fmi2SetReal unknown vr")?;
         let nan = [f64::NAN];
         error(
             fmi2SetReal(c, INPUTS.as_ptr(), 1, nan.as_ptr()),
             "fmi2SetReal NaN",
         )?;
+        ok(fmi2Reset(c), "fmi2Reset after fmi2SetReal NaN")?;
         error(
             fmi2SetReal(c, INPUTS.as_ptr(), 1, null()),
             "fmi2SetReal NULL values",
         )?;
+        ok(fmi2Reset(c), "fmi2Reset after fmi2SetReal NULL values")?;
         let cats = [c"logCalls".as_ptr(), c"noSuchCategory".as_ptr()];
         error(
             fmi2SetDebugLogging(c, 1, cats.len(), cats.as_ptr()),
             "fmi2SetDebugLogging unknown",
         )?;
+        ok(fmi2Reset(c), "fmi2Reset after fmi2SetDebugLogging unknown")?;
         ok(
             fmi2SetDebugLogging(c, 1, 1, cats.as_ptr()),
             "fmi2SetDebugLogging logCalls",
@@ -629,6 +662,11 @@ unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), Strin
             "fmi2DeSerializeFMUstate garbage",
         )?;
         expect!(g.is_null(), "a refused deserialization made a state");
+        ok(fmi2Reset(c), "fmi2Reset after the FMU-state refusals")?;
+        ok(
+            fmi2EnterInitializationMode(c),
+            "fmi2EnterInitializationMode after fmi2Reset",
+        )?;
         fmi2FreeInstance(c); // mid-initialization, with one live state
 
         // An instance taken through refusals, terminate, reset and restore,
@@ -644,17 +682,35 @@ unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), Strin
             "fmi2EnterInitializationMode",
         )?;
         ok(fmi2ExitInitializationMode(c), "fmi2ExitInitializationMode")?;
+        // Each refusal moves the instance to state Error; the state saved
+        // here (StepComplete) brings it back.
+        let mut r: fmi2FMUstate = null_mut();
+        ok(fmi2GetFMUstate(c, &mut r), "fmi2GetFMUstate r")?;
+        let recover = |what: &str| -> Result<(), String> {
+            error(
+                fmi2Terminate(c),
+                &format!("fmi2Terminate in state Error (after {what})"),
+            )?;
+            ok(
+                fmi2SetFMUstate(c, r),
+                &format!("fmi2SetFMUstate after {what}"),
+            )
+        };
         error(
             fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
             "fmi2SetupExperiment after init",
         )?;
+        recover("fmi2SetupExperiment after init")?;
         error(fmi2DoStep(c, 5.0, 0.01, 0), "fmi2DoStep at the wrong time")?;
+        recover("fmi2DoStep at the wrong time")?;
         error(fmi2DoStep(c, 0.0, -1.0, 0), "fmi2DoStep negative step")?;
+        recover("fmi2DoStep negative step")?;
         let mut y = [0.0; 1];
         error(
             fmi2GetReal(c, OUTPUTS.as_ptr(), 1, null_mut()),
             "fmi2GetReal NULL values",
         )?;
+        recover("fmi2GetReal NULL values")?;
         ok(
             fmi2GetReal(c, OUTPUTS.as_ptr(), 1, y.as_mut_ptr()),
             "fmi2GetReal",
@@ -667,7 +723,9 @@ unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), Strin
         ok(fmi2FreeFMUstate(c, &mut a), "fmi2FreeFMUstate a")?;
         let mut again = freed;
         error(fmi2FreeFMUstate(c, &mut again), "fmi2FreeFMUstate twice")?;
+        recover("fmi2FreeFMUstate twice")?;
         error(fmi2SetFMUstate(c, freed), "fmi2SetFMUstate freed")?;
+        recover("fmi2SetFMUstate freed")?;
         let mut size = 0usize;
         ok(
             fmi2SerializedFMUstateSize(c, b, &mut size),
@@ -678,6 +736,7 @@ unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), Strin
             fmi2SerializeFMUstate(c, b, blob.as_mut_ptr(), size - 1),
             "fmi2SerializeFMUstate short",
         )?;
+        recover("fmi2SerializeFMUstate short")?;
         ok(
             fmi2SerializeFMUstate(c, b, blob.as_mut_ptr(), size),
             "fmi2SerializeFMUstate",
@@ -688,6 +747,7 @@ unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), Strin
             fmi2DeSerializeFMUstate(c, blob.as_ptr(), size, &mut d),
             "fmi2DeSerializeFMUstate corrupted",
         )?;
+        recover("fmi2DeSerializeFMUstate corrupted")?;
         let mut st = fmi2Status::fmi2OK;
         let discard = fmi2GetStatus(c, 0, &mut st);
         expect!(
@@ -695,6 +755,7 @@ unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), Strin
             "fmi2GetStatus returned {discard:?}"
         );
         error(fmi2CancelStep(c), "fmi2CancelStep")?;
+        recover("fmi2CancelStep")?;
         ok(fmi2Terminate(c), "fmi2Terminate")?;
         error(fmi2DoStep(c, 0.0, 0.01, 0), "fmi2DoStep after terminate")?;
         ok(fmi2Reset(c), "fmi2Reset")?;
@@ -730,7 +791,7 @@ unsafe fn error_paths(n: &Names, cb: &fmi2CallbackFunctions) -> Result<(), Strin
             "fmi2DoStep from an absurd state",
         )?;
         error(fmi2DoStep(c, now, 0.01, 0), "fmi2DoStep in state Error")?;
-        fmi2FreeInstance(c); // in state Error, with b and e still alive
+        fmi2FreeInstance(c); // in state Error, with r, b and e still alive
     }
     Ok(())
 }
