@@ -189,7 +189,11 @@ def test_do_step_before_initialization_is_refused(controller):
     expect_error(c.fmu.doStep, currentCommunicationPoint=0.0, communicationStepSize=0.02)
     text = c.log_text()
     assert "DoStep" in text or "doStep" in text, f"log does not name fmi2DoStep: {text!r}"
-    # still usable: a normal life cycle follows
+    # After an error the instance is in state Error (FMI 2.0.4 2.1.3): nothing simulates
+    # until fmi2Reset, which makes it usable again for a normal life cycle.
+    assert "state Error" in text, text
+    expect_error(c.fmu.setupExperiment, startTime=0.0)
+    c.fmu.reset()
     c.fmu.setupExperiment(startTime=0.0)
     c.fmu.enterInitializationMode()
     c.fmu.exitInitializationMode()
@@ -201,12 +205,18 @@ def test_fixed_parameter_after_initialization_is_refused(controller):
     c.fmu.setupExperiment(startTime=0.0)
     c.fmu.enterInitializationMode()
     c.fmu.exitInitializationMode()
+    state = c.fmu.getFMUstate()
     expect_error(c.fmu.setInteger, [c.vr["guidance"]], [1])
     assert "guidance" in c.log_text(), f"log does not name the variable: {c.log_text()!r}"
+    # In state Error until a saved state is restored (FMI 2.0.4 2.1.3).
+    expect_error(c.fmu.doStep, currentCommunicationPoint=0.0, communicationStepSize=0.02)
+    c.fmu.setFMUstate(state)
     n = len(c.messages)
     expect_error(c.fmu.setString, [c.vr["waypoints"]], ["1,0,1"])
     assert "waypoints" in "\n".join(m for _, m in c.messages[n:])
-    c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.02)  # still usable
+    c.fmu.setFMUstate(state)
+    c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.02)  # usable again
+    c.fmu.freeFMUstate(state)
 
 
 @pytest.mark.parametrize("text", ["1,2;x,y,z", "1,2", "1,2,3;4,5", "1,2,nan", "a;b;c"])

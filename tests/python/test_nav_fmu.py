@@ -198,15 +198,18 @@ def test_bad_parameters_are_refused_naming_the_parameter(md, nav_fmu, tmp_path, 
 
     nav = LoggedNav(md, extract(str(nav_fmu), unzipdir=str(tmp_path)))
     nav.fmu.setupExperiment(startTime=0.0)
-    nav.fmu.setReal([nav.vr[name]], [value])
-    nav.fmu.enterInitializationMode()
+    # A value outside the declared range is refused when set; one inside it that the
+    # filter cannot take, at initialization.
     with pytest.raises(FMICallException):
+        nav.fmu.setReal([nav.vr[name]], [value])
+        nav.fmu.enterInitializationMode()
         nav.fmu.exitInitializationMode()
     text = "\n".join(nav.messages)
     assert name in text, f"the log does not name {name}: {text!r}"
-    # fixable: the default value initializes
-    start = next(v.start for v in md.modelVariables if v.name == name)
-    nav.fmu.setReal([nav.vr[name]], [float(start)])
+    # The instance is in state Error; fmi2Reset brings back the defaults, which initialize.
+    nav.fmu.reset()
+    nav.fmu.setupExperiment(startTime=0.0)
+    nav.fmu.enterInitializationMode()
     nav.fmu.exitInitializationMode()
     nav.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.02)
     nav.fmu.terminate()

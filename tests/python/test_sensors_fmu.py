@@ -170,7 +170,12 @@ def test_a_negative_period_is_refused_naming_the_parameter(md, tmp_path):
         slave.exitInitializationMode()
     assert info.value.status == fmi2Error
     assert any("usbl_period = -1" in m for m in messages), messages
-    # Fixable in initialization mode; then a 1 s step takes the USBL's second sample.
+    # In state Error now (FMI 2.0.4 2.1.3); after fmi2Reset a valid period initializes,
+    # and a 1 s step takes the USBL's second sample.
+    assert any("state Error" in m for m in messages), messages
+    slave.reset()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
     slave.setReal([v["usbl_period"]], [1.0])
     slave.exitInitializationMode()
     slave.doStep(currentCommunicationPoint=0.0, communicationStepSize=1.0)

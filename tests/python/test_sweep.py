@@ -207,8 +207,9 @@ def test_a_refused_sample_is_recorded_with_the_fmu_message(tmp_path, fmu_path, p
     failed = table[table["error"].notna()]
     assert list(failed["sample"]) == [0, 1, 2]
     for message in failed["error"]:
-        assert "fmi2ExitInitializationMode" in message and "m = -1" in message
-        assert "mass must be > 0" in message
+        # Refused when set: -1 kg lies outside the declared range of m.
+        assert "fmi2SetReal" in message and "m = -1" in message
+        assert "outside its range [0.001, 100000]" in message
     assert failed[[m.name for m in spec.metrics]].isna().all().all()
     ok = table[table["error"].isna()]
     assert np.isfinite(ok[[m.name for m in spec.metrics]].to_numpy()).all()

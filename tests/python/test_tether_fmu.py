@@ -131,11 +131,14 @@ def logged_slave(md, unzipdir, messages):
 
 
 @pytest.mark.parametrize("name,value,message", [
-    ("EA", 0.0, "EA = 0 must be positive"),
-    ("length", -1.0, "length = -1 must be positive"),
-    ("diameter", 0.0, "diameter = 0 must be positive"),
-    ("segments", 0, "segments = 0 must be between 1 and 50"),
-    ("segments", 51, "segments = 51 must be between 1 and 50"),
+    # Outside the declared ranges: refused when set, naming the range.
+    ("EA", 0.0, "EA = 0 is outside its range [1, 1000000000000]"),
+    ("length", -1.0, "length = -1 is outside its range [0.01, 10000]"),
+    ("diameter", 0.0, "diameter = 0 is outside its range [0.0001, 1]"),
+    ("segments", 0, "segments = 0 is outside its range [1, 50]"),
+    ("segments", 51, "segments = 51 is outside its range [1, 50]"),
+    # Inside them but not a line: refused at initialization by the line model.
+    ("mass_per_length", 0.0, "mass_per_length = 0 must be positive"),
 ])
 def test_bad_parameters_are_refused_naming_the_parameter(fmu, md, name, value, message):
     from fmpy import extract
@@ -146,13 +149,13 @@ def test_bad_parameters_are_refused_naming_the_parameter(fmu, md, name, value, m
     slave = logged_slave(md, extract(str(fmu)), messages)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     try:
-        if isinstance(value, int):
-            slave.setInteger([vr[name]], [value])
-        else:
-            slave.setReal([vr[name]], [value])
-        slave.setupExperiment(startTime=0.0)
-        slave.enterInitializationMode()
         with pytest.raises(FMICallException) as info:
+            if isinstance(value, int):
+                slave.setInteger([vr[name]], [value])
+            else:
+                slave.setReal([vr[name]], [value])
+            slave.setupExperiment(startTime=0.0)
+            slave.enterInitializationMode()
             slave.exitInitializationMode()
         assert info.value.status == fmi2Error
         assert any(message in m for m in messages), messages
