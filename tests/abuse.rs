@@ -7,10 +7,16 @@
 //! `fmi/src/fmi2/instance.rs`) expects, the status observed, the wall time of the bad call, whether an
 //! `fmi2Error` came with a log line naming the function, whether a refused
 //! call left the instance exactly as it was (its serialized FMU state
-//! compared byte for byte), and whether the instance was still usable
-//! afterwards (a normal step sequence with finite outputs, for Model
-//! Exchange three Euler steps through the ME functions; from `Terminated` or
-//! `Error` after `fmi2Reset`).
+//! compared byte for byte; after an `fmi2Error`, which moves the instance to
+//! state `Error` (FMI 2.0.4 §2.1.3, issue 20), everything but the
+//! calling-sequence word, which must say `Error`), and whether the instance
+//! was still usable afterwards (a normal step sequence with finite outputs,
+//! for Model Exchange three Euler steps through the ME functions; from
+//! `Terminated` or a failed computation after `fmi2Reset`; after a refused
+//! call with `fmi2Error`: in state `Error`, refusing a step (ME:
+//! `fmi2EnterEventMode`) with "must not be called in state Error", then
+//! usable again after `fmi2SetFMUstate` to the state serialized before the
+//! call).
 //!
 //! It writes every case to `target/reliability/abuse.json` (rendered into
 //! `docs/reliability.md` by `tools/reliability.py`), then asserts: no
@@ -269,17 +275,32 @@ fn step_ten(fmu: &Fmu) {
     }
 }
 
-/// Prepares a failed computation: a thrust gain of 1e300 (valid: finite and
-/// positive) makes the state overflow in the next step.
-fn prepare_failure(fmu: &Fmu) {
-    bring(fmu, St::StepComplete);
-    assert_eq!(fmu.set_named("t1_k_fwd", 1e300), OK, "t1_k_fwd = 1e300");
+/// The largest internal RK4 step allowed (the max of `h_max` in the model
+/// description) and the step [`failing_step`] takes with it.
+const UNSTABLE_H: f64 = 1000.0;
+
+/// Sets up an unstable integration with values inside their declared
+/// ranges (issue 20 refuses anything else): RK4 substeps of 1000 s at full
+/// thrust, far beyond the stability limit of the damping, so the state
+/// leaves the model's domain (beyond 1e30) in the next step.
+fn destabilize(fmu: &Fmu) {
+    assert_eq!(
+        fmu.set_named("h_max", UNSTABLE_H),
+        OK,
+        "h_max = {UNSTABLE_H}"
+    );
     assert_eq!(fmu.set_named("u1", 12.0), OK);
 }
 
-/// The step that overflows after [`prepare_failure`].
+/// Prepares a failed computation ([`destabilize`]) after ten normal steps.
+fn prepare_failure(fmu: &Fmu) {
+    bring(fmu, St::StepComplete);
+    destabilize(fmu);
+}
+
+/// The step that goes unstable after [`prepare_failure`].
 fn failing_step(fmu: &Fmu) -> c_int {
-    fmu.step(fmu.time().expect("time"), 1.0)
+    fmu.step(fmu.time().expect("time"), UNSTABLE_H)
 }
 
 /// Brings a fresh instance into `st`.
@@ -596,6 +617,47 @@ fn plant_part(bytes: &[u8]) -> Vec<u8> {
     v
 }
 
+/// The calling-sequence state word of a serialized state (bytes 16..20).
+fn state_word(bytes: &[u8]) -> [u8; 4] {
+    let mut w = [0u8; 4];
+    if bytes.len() >= 20 {
+        w.copy_from_slice(&bytes[16..20]);
+    }
+    w
+}
+
+/// `fmi2SetFMUstate` to the state serialized in `bytes` (deserialized,
+/// set, freed again).
+fn restore(fmu: &Fmu, bytes: &[u8]) -> bool {
+    let mut state: FmuState = null_mut();
+    fmu.deserialize(bytes, &mut state) == OK
+        && fmu.set_state(state) == OK
+        && fmu.free_state(&mut state) == OK
+}
+
+/// The state word of `Error` (as [`bring_me`] forges it).
+const ERROR_WORD: [u8; 4] = 7u32.to_le_bytes();
+
+/// In state Error the instance refuses to go on, saying so: a step
+/// (Co-Simulation) or fmi2EnterEventMode (Model Exchange) returns fmi2Error
+/// with "must not be called in state Error", changing nothing.
+fn refuses_going_on(fmu: &Fmu, model_exchange: bool) -> bool {
+    let before = fmu.fingerprint();
+    let seen = fmu.importer.entries().len();
+    let (func, status) = if model_exchange {
+        ("fmi2EnterEventMode", fmu.call(api().enter_event_mode))
+    } else {
+        ("fmi2DoStep", fmu.step(fmu.time().unwrap_or(0.0), H))
+    };
+    let said = format!("{func} must not be called in state Error");
+    // Without a logger there is no line to check.
+    let logged = fmu.importer.callbacks.logger.is_none()
+        || fmu.importer.entries()[seen..]
+            .iter()
+            .any(|e| e.status == ERROR && e.message.contains(&said));
+    status == ERROR && logged && before.is_some() && fmu.fingerprint() == before
+}
+
 struct Suite {
     records: Vec<Record>,
     current: Arc<Mutex<Option<(Instant, String)>>>,
@@ -674,27 +736,46 @@ impl Suite {
             Check::NotApplicable
         };
         let refused = status != OK && status != WARNING;
+        // After fmi2Error the instance is in state Error (FMI 2.0.4 §2.1.3,
+        // issue 20): everything but the calling-sequence state is unchanged.
+        let errored = status == ERROR;
         let unchanged = match fmu.fingerprint() {
-            Some(after) if s.fails_instance => {
-                Check::from(plant_part(&after) == plant_part(&before))
-            }
+            Some(after) if s.fails_instance || errored => Check::from(
+                plant_part(&after) == plant_part(&before) && state_word(&after) == ERROR_WORD,
+            ),
             Some(after) if refused => Check::from(after == before),
             None if refused || s.fails_instance => Check::No,
             _ => Check::NotApplicable,
         };
-        if let Some(f) = &s.fixup {
-            f(&fmu);
-        }
-        let continue_from = if refused && !s.fails_instance {
+        let in_error = !errored || refuses_going_on(&fmu, s.model_exchange);
+        let mut set_back = true;
+        let continue_from = if s.fails_instance {
+            // Out of a failed computation by fmi2Reset (in `usable`).
+            s.after_ok
+        } else if errored {
+            // Back to the state saved before the bad call.
+            // (from its serialized bytes, `before`: an FMU state kept
+            // alive across the call could take the address of a state the
+            // case frees).
+            set_back = restore(&fmu, &before);
+            s.state
+        } else if refused {
             s.state
         } else {
             s.after_ok
         };
+        let restored = s.fails_instance
+            || !errored
+            || (set_back && fmu.fingerprint().as_deref() == Some(&before[..]));
+        if let Some(f) = &s.fixup {
+            f(&fmu);
+        }
         let (usable, interface) = if s.model_exchange {
             (usable_me(&fmu, continue_from), " (Model Exchange)")
         } else {
             (usable(&fmu, continue_from), "")
         };
+        let usable = usable && in_error && restored;
         self.records.push(Record {
             class: s.class,
             case: format!("{} in {}{interface}", s.name, s.state),
@@ -827,7 +908,16 @@ fn wrong_state(suite: &mut Suite) {
                 func,
                 st,
                 S_ERROR,
-                move |f| benign(func, f.c, f.time().unwrap_or(0.0)),
+                // The time only where fmi2GetRealStatus may be called:
+                // its refusal would put the instance in state Error first.
+                move |f| {
+                    let t = if allowed_in("fmi2GetRealStatus").contains(&st) {
+                        f.time().unwrap_or(0.0)
+                    } else {
+                        0.0
+                    };
+                    benign(func, f.c, t)
+                },
             ));
         }
     }
@@ -1231,32 +1321,27 @@ fn wrong_types(suite: &mut Suite) {
     }
 }
 
-/// The Integer parameter `solver` (fixed): range checked at
-/// `fmi2ExitInitializationMode`, refused after initialization.
+/// The Integer parameter `solver` (fixed): its declared range [1, 2]
+/// checked by `fmi2SetInteger` (issue 20; before: at
+/// `fmi2ExitInitializationMode`), refused after initialization.
 fn integer_parameter(suite: &mut Suite) {
     const CLASS: &str = "Integer parameter solver";
     let solver = vr("solver");
     for bad in [0, 3, -1, i32::MIN, i32::MAX] {
-        suite.run(
-            Spec::new(
-                CLASS,
-                "fmi2ExitInitializationMode",
-                format!("fmi2ExitInitializationMode with solver = {bad}"),
-                St::InitializationMode,
-                S_ERROR,
-                |f| f.exit(),
-            )
-            .logging(&["solver"])
-            .build(move |f| {
-                bring(f, St::InitializationMode);
-                assert_eq!(
-                    f.set_int(solver, bad),
-                    OK,
-                    "solver = {bad} (checked at exit)"
-                );
-            })
-            .fixup(move |f| assert_eq!(f.set_int(solver, 1), OK)),
-        );
+        let said = format!("solver = {bad} is outside its range [1, 2]");
+        for st in [St::Instantiated, St::InitializationMode] {
+            suite.run(
+                Spec::new(
+                    CLASS,
+                    "fmi2SetInteger",
+                    format!("fmi2SetInteger(solver = {bad})"),
+                    st,
+                    S_ERROR,
+                    move |f| f.set_int(solver, bad),
+                )
+                .logging(&[&said, "the previous value is kept"]),
+            );
+        }
     }
     for (value, st) in [
         (1, St::StepComplete),
@@ -1612,6 +1697,27 @@ fn invalid_parameters_at_init(suite: &mut Suite) {
     cases.push(("Z_wdot = +100 (not SPD)".into(), vec![("Z_wdot", 100.0)]));
     cases.push(("I_xy = 1 (inertia not SPD)".into(), vec![("I_xy", 1.0)]));
     for (what, values) in cases {
+        // A value outside its declared range is refused at once by
+        // fmi2SetReal (issue 20), the previous value kept; only values in
+        // range reach the model's own check at fmi2ExitInitializationMode.
+        if let Some(&(name, value)) = values.iter().find(|&&(n, v)| !in_declared_range(n, v)) {
+            let (min, max) = declared_range(name).expect("a range");
+            let said = format!("{name} = {value} is outside its range [{min}, {max}]");
+            let (refs, numbers): (Vec<ValueReference>, Vec<f64>) =
+                values.iter().map(|&(n, v)| (vr(n), v)).unzip();
+            suite.run(
+                Spec::new(
+                    CLASS,
+                    "fmi2SetReal",
+                    format!("fmi2SetReal with {what} (outside the declared range)"),
+                    St::InitializationMode,
+                    S_ERROR,
+                    move |f| f.set(&refs, &numbers),
+                )
+                .logging(&[&said, "the previous value is kept"]),
+            );
+            continue;
+        }
         let set = values.clone();
         let restore = values.clone();
         suite.run(
@@ -1640,6 +1746,25 @@ fn invalid_parameters_at_init(suite: &mut Suite) {
             }),
         );
     }
+}
+
+/// The declared `[min, max]` of the variable `name` in the model
+/// description, if it declares both.
+fn declared_range(name: &str) -> Option<(f64, f64)> {
+    let xml = model_description();
+    let at = xml.find(&format!("<ScalarVariable name=\"{name}\""))?;
+    let chunk = &xml[at..at + xml[at..].find("</ScalarVariable>")?];
+    let attr = |key: &str| -> Option<f64> {
+        let from = chunk.find(&format!(" {key}=\""))? + key.len() + 3;
+        let len = chunk[from..].find('"')?;
+        chunk[from..from + len].parse().ok()
+    };
+    Some((attr("min")?, attr("max")?))
+}
+
+/// Whether `value` lies within the declared range of `name` (or it has none).
+fn in_declared_range(name: &str, value: f64) -> bool {
+    declared_range(name).map_or(true, |(min, max)| (min..=max).contains(&value))
 }
 
 /// `"{t}_{suffix}"` as a `'static` name (the variable table is `'static`).
@@ -2740,7 +2865,7 @@ fn failed_computation(suite: &mut Suite) {
         Spec::new(
             CLASS,
             "fmi2DoStep",
-            "overflowing step (t1_k_fwd = 1e300), then fmi2Reset",
+            "unstable step (h_max = 1000 s), then fmi2Reset",
             St::StepComplete,
             S_ERROR,
             failing_step,
@@ -2763,8 +2888,7 @@ fn failed_computation(suite: &mut Suite) {
             let mut s = null_mut();
             assert_eq!(f.get_state(&mut s), OK);
             saved.set(s);
-            assert_eq!(f.set_named("t1_k_fwd", 1e300), OK);
-            assert_eq!(f.set_named("u1", 12.0), OK);
+            destabilize(f);
         })
         .fixup(|f| {
             assert_eq!(
@@ -2916,7 +3040,7 @@ fn completed_step_ok(fmu: &Fmu) -> bool {
 /// `fmi2GetDerivatives` / `fmi2SetTime` / `fmi2SetContinuousStates` at the
 /// normal voltages; the states move, read back bit for bit, and the outputs
 /// are finite.
-fn run_me_ok(fmu: &Fmu) -> bool {
+fn run_me_ok(fmu: &Fmu, t0: f64) -> bool {
     let a = api();
     if fmu.set(&vrs(&INPUTS), &VOLTAGES) != OK {
         return false;
@@ -2935,7 +3059,7 @@ fn run_me_ok(fmu: &Fmu) -> bool {
             *xi += H * di;
         }
         // SAFETY: `c` is live.
-        if unsafe { (a.set_time)(fmu.c, f64::from(k) * H) } != OK
+        if unsafe { (a.set_time)(fmu.c, t0 + f64::from(k) * H) } != OK
             || fmu.set_states(&x) != OK
             || !completed_step_ok(fmu)
         {
@@ -2952,12 +3076,15 @@ fn run_me_ok(fmu: &Fmu) -> bool {
 /// Whether the Model Exchange instance, in state `st`, can go on as an
 /// importer would (from `Terminated` or `Error` after `fmi2Reset`).
 fn usable_me(fmu: &Fmu, st: St) -> bool {
-    let from_event_mode = || to_continuous_time_ok(fmu) && run_me_ok(fmu);
+    // From t = 10 H on, the time of the ten Euler steps of `bring_me`, the
+    // latest an instance here has reached: fmi2SetTime may not go back
+    // before the last event or completed integrator step (issue 20).
+    let from_event_mode = || to_continuous_time_ok(fmu) && run_me_ok(fmu, 10.0 * H);
     match st {
         St::Instantiated => initialize_ok(fmu) && from_event_mode(),
         St::InitializationMode => fmu.exit() == OK && from_event_mode(),
         St::EventMode => from_event_mode(),
-        St::ContinuousTimeMode => run_me_ok(fmu),
+        St::ContinuousTimeMode => run_me_ok(fmu, 10.0 * H),
         St::Terminated | St::Error => {
             outputs_finite(fmu) && fmu.reset() == OK && initialize_ok(fmu) && from_event_mode()
         }
@@ -3640,9 +3767,9 @@ fn me_accepted(suite: &mut Suite) {
         Spec::new(
             CLASS,
             "fmi2SetTime",
-            "fmi2SetTime(-1e9) (any finite time)",
+            "fmi2SetTime(-1e9) (before the start time, refused since issue 20)",
             St::ContinuousTimeMode,
-            S_OK,
+            S_ERROR,
             // SAFETY: `c` is live.
             move |f| unsafe { (a.set_time)(f.c, -1e9) },
         )
