@@ -9,8 +9,8 @@
 //! samples already taken when `init_from_sensors = 1`.
 
 use crate::filter::{
-    Counts, Estimate, Mounting, NavState, Navigator, Pose, Samples, Settings, PITCH_LIMIT,
-    STATE_VALUES,
+    wrap_angle, Counts, Estimate, Mounting, NavState, Navigator, Pose, Samples, Settings,
+    PITCH_LIMIT, STATE_VALUES,
 };
 use crate::variables::{self, vr};
 use fmi_export::{Model, StepFailure, VarType, Variable};
@@ -173,14 +173,19 @@ fn flag(name: &str, value: i32, meaning: &str) -> Result<bool, String> {
 
 impl NavFmu {
     /// The current estimate: the filter's, or before initialization the
-    /// launch pose at rest.
+    /// launch pose at rest (its heading wrapped into (-pi, pi], the range
+    /// of the `psi` output, as initialization wraps it).
     fn estimate(&self) -> Estimate {
         match &self.navigator {
             Some(n) => n.estimate(&self.samples),
-            None => Estimate {
-                eta: self.pose.eta,
-                ..Estimate::default()
-            },
+            None => {
+                let mut eta = self.pose.eta;
+                eta[5] = wrap_angle(eta[5]);
+                Estimate {
+                    eta,
+                    ..Estimate::default()
+                }
+            }
         }
     }
 
