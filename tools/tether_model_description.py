@@ -31,7 +31,7 @@ def inputs():
 
 
 def input_range(name, unit):
-    """The declared range of an input (docs/reliability.md, "Declared ranges"):
+    """The declared range of an input (README, "Errors"; the FMU refuses values outside it):
     positions within 100 km, end velocities within 100 m/s, currents within
     20 m/s, as the plant's."""
     if name.startswith("current_"):
@@ -74,7 +74,7 @@ REAL_PARAMETERS = [
     ("seabed_stiffness", 213, "Seabed contact stiffness per unit area (MoorDyn kb)", "Pa/m", 3.0e6),
     ("seabed_damping", 214, "Seabed contact damping per unit area (MoorDyn cb)", "Pa.s/m", 3.0e5),
 ]
-# The declared range of each Real parameter (docs/reliability.md): wide physical
+# The declared range of each Real parameter (README, "Errors"): wide physical
 # bounds that keep the line's forces finite; the FMU refuses values outside them.
 PARAMETER_RANGES = {
     "length": ("0.01", "1e4"),

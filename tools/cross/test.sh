@@ -84,6 +84,9 @@ for row in "${rows[@]}"; do
         AMC_ROV_SO="$ship/$platform/${plant/amc_rov_iv/$package}" \
             run_counted "$platform" --target "$target" -p "$package" --test c_api -- --skip the_seabed_holds
     done
+    # The conformance suite (hardening cases from every model description,
+    # calling sequences) on every FMU's shipped library, FMI 2.0 and 3.0.
+    FMU_LIB_DIR="$ship/$platform" run_counted "$platform" --target "$target" -p fmi_conformance
     seconds[$platform]="$(elapsed "$t0")"
 done
 
