@@ -14,7 +14,7 @@ Standard library only. It runs, in the project root,
    ``target/reliability/memory.json``;
 6. ``cargo test --release -p fmi_conformance --test hardening``, which writes
    ``target/conformance/hardening.json`` (``reliability.py --hardening`` runs
-   only this and rewrites only its section);
+   only this and rewrites only its section; ``--abuse`` does the same for 2.);
 
 reads ``fuzz/campaign.json``, written by the last fuzzing campaign
 (``tools/fuzz_campaign.sh``, not re-run here: it takes ten minutes or more
@@ -166,10 +166,13 @@ def abuse_section(r: Run) -> tuple[list[str], bool]:
         "and records the status that came back, the wall time of the call, whether "
         "an `fmi2Error` reached the logger with a line naming the function (and, "
         "for parameter files, the offending key), whether a refused call left the "
-        "instance byte-for-byte unchanged (its serialized FMU state compared before "
-        "and after) and whether the instance could go on — three more normal steps "
-        "with finite outputs or, from `Terminated` / `Error` / a refused "
-        "initialization, `fmi2Reset` and a new run. NULL-instance calls are checked "
+        "instance byte-for-byte unchanged but for its calling-sequence state (its "
+        "serialized FMU state compared before and after: after an `fmi2Error` the "
+        "instance is in state `Error`, as FMI 2.0.4 §2.1.3 requires, and refuses to "
+        "step) and whether the instance could go on — restored by `fmi2SetFMUstate` "
+        "to the state from before the call, three more normal steps with finite "
+        "outputs or, after a failed computation or from `Terminated`, `fmi2Reset` "
+        "and a new run. NULL-instance calls are checked "
         "on a bystander instance. A crash would kill the suite's process and leave "
         "no results: every row below is a call the process survived. (Arrays "
         "*shorter* than the count announced are undefined behaviour in C that no "
@@ -739,6 +742,11 @@ def main() -> int:
         lines, ok = hardening_section(run_hardening())
         rewrite_section(HARDENING_HEADING, lines)
         print(f"wrote the hardening section of {OUT.relative_to(ROOT)}")
+        return 0 if ok else 1
+    if sys.argv[1:] == ["--abuse"]:
+        lines, ok = abuse_section(run(["cargo", "test", "--release", "--test", "abuse"]))
+        rewrite_section(lines[0], lines)
+        print(f"wrote the abuse section of {OUT.relative_to(ROOT)}")
         return 0 if ok else 1
     build = run(["cargo", "build", "--release", "--workspace"])
     abuse = run(["cargo", "test", "--release", "--test", "abuse"])
