@@ -209,6 +209,32 @@ pub trait Model: Clone + Debug + Send + 'static {
             "no partial derivative of value reference {unknown} with respect to {known}"
         ))
     }
+    /// Every `∂unknowns[i]/∂knowns[j]` at the point of the last
+    /// [`Model::linearize`], passed to `visit(i, j, value)` in row-major
+    /// order (`i` outer), but only once every pair is known to have one: on
+    /// `Err` — the message of [`Model::partial_derivative`] for the first
+    /// failing pair in that order — nothing was visited. By default two
+    /// `partial_derivative` calls per pair; a model with a cached matrix
+    /// overrides it to read the entries directly (one call for a whole
+    /// `GetDirectionalDerivative`).
+    fn partial_derivatives(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        visit: &mut dyn FnMut(usize, usize, f64),
+    ) -> Result<(), String> {
+        for &u in unknowns {
+            for &k in knowns {
+                self.partial_derivative(u, k)?;
+            }
+        }
+        for (i, &u) in unknowns.iter().enumerate() {
+            for (j, &k) in knowns.iter().enumerate() {
+                visit(i, j, self.partial_derivative(u, k)?);
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -584,8 +584,9 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2GetDirectionalDerivative`: `dvUnknown = J dvKnown` with
     /// `J[i][j] = ∂unknown_i/∂known_j` from the model's exact partial
-    /// derivatives. Every value reference and seed is checked before
-    /// anything is written.
+    /// derivatives, read in one [`Model::partial_derivatives`] call. Every
+    /// value reference and seed is checked before anything is written (a
+    /// refused pair is the first in row-major order).
     pub fn get_directional_derivative(
         &mut self,
         unknowns: &[u32],
@@ -606,26 +607,23 @@ impl<M: Model> Instance<M> {
         if let Err(why) = self.core.model.linearize() {
             return self.refuse(call, &why);
         }
-        if let (Some(&u0), Some(&k0)) = (unknowns.first(), knowns.first()) {
-            let pairs = unknowns
-                .iter()
-                .map(|&u| (u, k0))
-                .chain(knowns.iter().map(|&k| (u0, k)));
-            for (u, k) in pairs {
-                if let Err(why) = self.core.model.partial_derivative(u, k) {
-                    return self.refuse(call, &why);
-                }
-            }
+        // Σ_j J[i][j] dvKnown[j], summed in the order of the knowns from 0.
+        let visited =
+            self.core
+                .model
+                .partial_derivatives(unknowns, knowns, &mut |i, j, partial| {
+                    if let (Some(slot), Some(&dv)) = (out.get_mut(i), seed.get(j)) {
+                        if j == 0 {
+                            *slot = 0.0;
+                        }
+                        *slot += partial * dv;
+                    }
+                });
+        if let Err(why) = visited {
+            return self.refuse(call, &why);
         }
-        for (slot, &u) in out.iter_mut().zip(unknowns) {
-            let mut sum = 0.0;
-            for (&k, &dv) in knowns.iter().zip(seed) {
-                match self.core.model.partial_derivative(u, k) {
-                    Ok(partial) => sum += partial * dv,
-                    Err(why) => return self.refuse(call, &why),
-                }
-            }
-            *slot = sum;
+        if knowns.is_empty() {
+            out.fill(0.0);
         }
         fmi2OK
     }

@@ -576,28 +576,30 @@ impl<M: Model> Instance<M> {
         if let Err(why) = self.core.model.linearize() {
             return self.refuse(call, &why);
         }
-        let model = &self.core.model;
-        for &u in unknowns {
-            for &k in knowns {
-                if let Err(why) = model.partial_derivative(u, k) {
-                    return self.refuse(call, &why);
-                }
-            }
+        // Each sensitivity is the sum of its products in index order from
+        // −0.0 (as `Iterator::sum` of f64 starts), one `partial_derivatives`
+        // call reading every entry.
+        let visited =
+            self.core
+                .model
+                .partial_derivatives(unknowns, knowns, &mut |i, j, partial| {
+                    let (out, s, first) = if adjoint {
+                        (sensitivity.get_mut(j), seed.get(i), i == 0)
+                    } else {
+                        (sensitivity.get_mut(i), seed.get(j), j == 0)
+                    };
+                    if let (Some(out), Some(&s)) = (out, s) {
+                        if first {
+                            *out = -0.0;
+                        }
+                        *out += partial * s;
+                    }
+                });
+        if let Err(why) = visited {
+            return self.refuse(call, &why);
         }
-        let entry = |i: usize, j: usize| -> f64 {
-            match (unknowns.get(i), knowns.get(j)) {
-                (Some(&u), Some(&k)) => model.partial_derivative(u, k).unwrap_or(0.0),
-                _ => 0.0,
-            }
-        };
-        if adjoint {
-            for (j, out) in sensitivity.iter_mut().enumerate() {
-                *out = seed.iter().enumerate().map(|(i, s)| s * entry(i, j)).sum();
-            }
-        } else {
-            for (i, out) in sensitivity.iter_mut().enumerate() {
-                *out = seed.iter().enumerate().map(|(j, s)| entry(i, j) * s).sum();
-            }
+        if (if adjoint { unknowns } else { knowns }).is_empty() {
+            sensitivity.fill(-0.0);
         }
         fmi3OK
     }
