@@ -6,7 +6,7 @@
 use crate::physics::integrator::{SubstepError, MAX_SUBSTEPS};
 use crate::physics::model_exchange::Linearization;
 use crate::physics::vehicle::{StateVector, StepError, STATE_LEN};
-use crate::plant::{Plant, Snapshot, DEFAULT_TOLERANCE, SNAPSHOT_VALUES};
+use crate::plant::{Blocks, Plant, Snapshot, DEFAULT_TOLERANCE, SNAPSHOT_VALUES};
 use crate::variables::{
     Derivative, Input, IntParam, Output, RealVar, Signal, StrParam, GUID, MODEL_IDENTIFIER,
     STATE_VALUE_REFERENCES,
@@ -198,15 +198,76 @@ impl Model for Plant {
 
     const DIRECTIONAL_DERIVATIVES: bool = true;
 
+    /// Only checks that they can be computed: each block of the Jacobians
+    /// is computed when a call first reads it (a state Jacobian needs `A`
+    /// alone), then read from the cache until the point changes.
     fn linearize(&mut self) -> Result<(), String> {
-        self.linearization().map(|_| ())
+        self.can_linearize()
     }
 
     fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
-        let lin = self.cached_linearization().ok_or_else(|| {
-            "the partial derivatives were not computed (linearize first)".to_string()
-        })?;
-        partial(lin, unknown, known)
+        self.with_jacobians(blocks_read(&[unknown], &[known]), |lin| {
+            partial(lin, unknown, known)
+        })?
+    }
+
+    /// One pass resolving every value reference and checking every entry,
+    /// one reading them: no call per entry.
+    fn partial_derivatives(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        visit: &mut dyn FnMut(usize, usize, f64),
+    ) -> Result<(), String> {
+        self.with_jacobians(blocks_read(unknowns, knowns), |lin| {
+            let valid = unknowns.iter().all(|&u| slot(&UNKNOWN_ROW, u).is_some())
+                && knowns.iter().all(|&k| slot(&KNOWN_COLUMN, k).is_some())
+                && unknowns
+                    .iter()
+                    .all(|&u| knowns.iter().all(|&k| entry(lin, u, k).is_finite()));
+            if !valid {
+                // The first failing pair in row-major order names the error.
+                for &u in unknowns {
+                    for &k in knowns {
+                        partial(lin, u, k)?;
+                    }
+                }
+            }
+            for (i, &u) in unknowns.iter().enumerate() {
+                for (j, &k) in knowns.iter().enumerate() {
+                    visit(i, j, entry(lin, u, k));
+                }
+            }
+            Ok(())
+        })?
+    }
+}
+
+/// The blocks of the Jacobians the pairs of `unknowns` and `knowns` read:
+/// `A` for state derivatives by states, `B` by inputs, `C`/`D` for outputs
+/// (nothing for a reference that is neither: it is refused).
+fn blocks_read(unknowns: &[u32], knowns: &[u32]) -> Blocks {
+    let rows = unknowns.iter().filter_map(|&u| slot(&UNKNOWN_ROW, u));
+    let (mut derivatives, mut outputs) = (false, false);
+    for row in rows {
+        if row < STATE_LEN {
+            derivatives = true;
+        } else {
+            outputs = true;
+        }
+    }
+    let (mut states, mut inputs) = (false, false);
+    for column in knowns.iter().filter_map(|&k| slot(&KNOWN_COLUMN, k)) {
+        if column < STATE_LEN {
+            states = true;
+        } else {
+            inputs = true;
+        }
+    }
+    Blocks {
+        states: derivatives && states,
+        inputs: derivatives && inputs,
+        outputs: outputs && (states || inputs),
     }
 }
 
@@ -256,35 +317,48 @@ const KNOWN_COLUMN: [u8; VR_TABLE_LEN] = {
     table
 };
 
-/// `∂unknown/∂known` from the plant's Jacobians, by value reference.
-fn partial(lin: &Linearization, unknown: u32, known: u32) -> Result<f64, String> {
-    let slot = |table: &[u8; VR_TABLE_LEN], vr: u32| {
-        usize::try_from(vr)
-            .ok()
-            .and_then(|i| table.get(i))
-            .and_then(|&k| usize::from(k).checked_sub(1))
+/// The row (column) of a value reference in `[A B; C D]` from
+/// [`UNKNOWN_ROW`] ([`KNOWN_COLUMN`]), if it is an unknown (a known).
+fn slot(table: &[u8; VR_TABLE_LEN], vr: u32) -> Option<usize> {
+    usize::try_from(vr)
+        .ok()
+        .and_then(|i| table.get(i))
+        .and_then(|&k| usize::from(k).checked_sub(1))
+}
+
+/// The entry of `[A B; C D]` at the unknown's row and the known's column
+/// (NaN for a reference that is neither: the callers check them first).
+fn entry(lin: &Linearization, unknown: u32, known: u32) -> f64 {
+    let (Some(row), Some(column)) = (slot(&UNKNOWN_ROW, unknown), slot(&KNOWN_COLUMN, known))
+    else {
+        return f64::NAN;
     };
-    let name = |vr: u32| RealVar::from_value_reference(vr).map_or("no Real variable", |v| v.name());
-    let Some(row) = slot(&UNKNOWN_ROW, unknown) else {
-        return Err(format!(
-            "value reference {unknown} ({}) is not an unknown of a directional derivative: those are the state derivatives der(...) and the outputs",
-            name(unknown)
-        ));
-    };
-    let Some(column) = slot(&KNOWN_COLUMN, known) else {
-        return Err(format!(
-            "value reference {known} ({}) is not a known of a directional derivative: those are the continuous states and the inputs",
-            name(known)
-        ));
-    };
-    let value = match (row.checked_sub(STATE_LEN), column.checked_sub(STATE_LEN)) {
+    match (row.checked_sub(STATE_LEN), column.checked_sub(STATE_LEN)) {
         (None, None) => lin.a.get((row, column)),
         (None, Some(c)) => lin.b.get((row, c)),
         (Some(r), None) => lin.c.get((r, column)),
         (Some(r), Some(c)) => lin.d.get((r, c)),
     }
     .copied()
-    .unwrap_or(0.0);
+    .unwrap_or(f64::NAN)
+}
+
+/// `∂unknown/∂known` from the plant's Jacobians, by value reference.
+fn partial(lin: &Linearization, unknown: u32, known: u32) -> Result<f64, String> {
+    let name = |vr: u32| RealVar::from_value_reference(vr).map_or("no Real variable", |v| v.name());
+    if slot(&UNKNOWN_ROW, unknown).is_none() {
+        return Err(format!(
+            "value reference {unknown} ({}) is not an unknown of a directional derivative: those are the state derivatives der(...) and the outputs",
+            name(unknown)
+        ));
+    }
+    if slot(&KNOWN_COLUMN, known).is_none() {
+        return Err(format!(
+            "value reference {known} ({}) is not a known of a directional derivative: those are the continuous states and the inputs",
+            name(known)
+        ));
+    }
+    let value = entry(lin, unknown, known);
     if value.is_finite() {
         Ok(value)
     } else {

@@ -8,7 +8,7 @@ use crate::parameter_file;
 use crate::physics::external::ExternalForces;
 use crate::physics::integrator::Method;
 use crate::physics::kinematics::{euler_from_quaternion, quaternion_from_euler};
-use crate::physics::model_exchange::{normalized, Linearization};
+use crate::physics::model_exchange::{normalized, Block, Linearization};
 use crate::physics::vehicle::{
     HeldInputs, ParameterError, StateVector, StepError, Vehicle, QUAT, STATE_LEN, THRUST,
 };
@@ -16,7 +16,8 @@ use crate::variables::{
     Input, Inputs, IntParam, IntParameters, Local, Output, OutputValues, Param, Parameters,
     RealVar, Signal, StrParam,
 };
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{SMatrix, Vector3, Vector6};
+use std::cell::{Cell, RefCell};
 use std::fmt;
 use std::path::Path;
 
@@ -172,9 +173,15 @@ pub struct Plant {
     /// Instantiated for Model Exchange: the importer integrates the state, so
     /// everything is computed from the normalized quaternion.
     model_exchange: bool,
-    /// The Jacobians at the current point, once asked for; cleared by every
-    /// change of state, input, parameter or time.
-    jacobian: Option<Linearization>,
+    /// The Jacobians at the current point, block by block as asked for
+    /// (a `RefCell`: the FMI layer reads them through `&self`); cleared by
+    /// every change of state, input, parameter or time
+    /// ([`Plant::invalidate`]).
+    jacobian: RefCell<JacobianCache>,
+    /// The Model Exchange derivative at the current point, once asked for
+    /// (a `Cell`: [`Plant::derivatives`] reads through `&self`, as
+    /// `fmi2GetDerivatives` does); cleared with the Jacobians.
+    derivative: Cell<Option<StateVector>>,
 }
 
 impl Default for Plant {
@@ -194,7 +201,16 @@ impl Default for Plant {
             parameter_file: StrParam::parameter_file.start().to_string(),
             explicit: [false; Param::ALL.len()],
             model_exchange: false,
-            jacobian: None,
+            jacobian: RefCell::new(JacobianCache {
+                lin: Linearization {
+                    a: SMatrix::zeros(),
+                    b: SMatrix::zeros(),
+                    c: SMatrix::zeros(),
+                    d: SMatrix::zeros(),
+                },
+                done: Blocks::default(),
+            }),
+            derivative: Cell::new(None),
         }
     }
 }
@@ -214,7 +230,18 @@ impl Plant {
     /// importer's time (the model is autonomous, so only the reported time
     /// changes).
     pub fn set_time(&mut self, t: f64) {
-        self.snap.time = t;
+        if t.to_bits() != self.snap.time.to_bits() {
+            self.snap.time = t;
+            self.invalidate();
+        }
+    }
+
+    /// Forgets the cached derivative and Jacobians: called by every change
+    /// of a state, an input, a parameter or the time, so that nothing
+    /// computed at another point is ever returned.
+    fn invalidate(&mut self) {
+        self.jacobian.get_mut().done = Blocks::default();
+        self.derivative.set(None);
     }
 
     /// Current parameter values.
@@ -230,6 +257,7 @@ impl Plant {
     /// Sets an Integer parameter (before initialization; checked there).
     pub fn set_int(&mut self, p: IntParam, value: i32) {
         *self.snap.int_params.get_mut(p) = value;
+        self.invalidate();
     }
 
     /// The adaptive solver's tolerance.
@@ -340,7 +368,14 @@ impl Plant {
         if !value.is_finite() {
             return Err(SetError::NotFinite);
         }
-        self.jacobian = None;
+        // An input set to the value it has (an importer that sets every
+        // input at every call) keeps what was computed with it.
+        if let RealVar::Input(i) = var {
+            if self.snap.inputs.get(i).to_bits() == value.to_bits() {
+                return Ok(Vec::new());
+            }
+        }
+        self.invalidate();
         match var {
             // Calculated: the FMI layer never sets them.
             RealVar::Local(_) | RealVar::Derivative(_) | RealVar::Signal(_) => {}
@@ -415,7 +450,7 @@ impl Plant {
         vehicle.settle_unlagged_thrust(&mut x, &self.held(&vehicle));
         self.snap.state = x;
         self.vehicle = Some(vehicle);
-        self.jacobian = None;
+        self.invalidate();
         Ok(warnings)
     }
 
@@ -429,7 +464,7 @@ impl Plant {
             let held = self.held(v);
             v.advance_with(&mut self.snap.state, &held, dt, self.method)?;
             self.snap.time = from + dt;
-            self.jacobian = None;
+            self.invalidate();
         }
         Ok(())
     }
@@ -458,7 +493,7 @@ impl Plant {
             self.vehicle = None;
         }
         self.snap = *snap;
-        self.jacobian = None;
+        self.invalidate();
         Ok(())
     }
 
@@ -484,8 +519,18 @@ impl Plant {
                 x[QUAT + 3]
             ));
         }
-        self.snap.state = *x;
-        self.jacobian = None;
+        // The same state bit for bit (an integrator that sets the state it
+        // just read, or sets it twice) keeps what was computed at it.
+        let same = self
+            .snap
+            .state
+            .iter()
+            .zip(x.iter())
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        if !same {
+            self.snap.state = *x;
+            self.invalidate();
+        }
         Ok(())
     }
 
@@ -510,9 +555,18 @@ impl Plant {
 
     /// The Model Exchange state derivatives at the current state and inputs
     /// (before initialization, at the provisional initial state).
+    /// Once initialized it is computed once per point (state, inputs,
+    /// parameters, time) and then read from the cache.
     pub fn derivatives(&self) -> Result<StateVector, String> {
+        if let Some(dx) = self.derivative.get() {
+            return Ok(dx);
+        }
         match &self.vehicle {
-            Some(v) => Ok(v.derivative_model_exchange(&self.snap.state, &self.held(v))),
+            Some(v) => {
+                let dx = v.derivative_model_exchange(&self.snap.state, &self.held(v));
+                self.derivative.set(Some(dx));
+                Ok(dx)
+            }
             None => {
                 let (v, x) = self.provisional()?;
                 Ok(v.derivative_model_exchange(&x, &self.held(&v)))
@@ -532,7 +586,7 @@ impl Plant {
         v.settle_unlagged_thrust(&mut self.snap.state, &held);
         let changed = self.snap.state != before;
         if changed {
-            self.jacobian = None;
+            self.invalidate();
         }
         changed
     }
@@ -541,28 +595,113 @@ impl Plant {
     /// right-hand side and the outputs; before initialization at the
     /// provisional initial state (`Err` if the parameters are invalid).
     pub fn linearization(&mut self) -> Result<&Linearization, String> {
-        if self.jacobian.is_none() {
-            let i = &self.snap.inputs;
-            let voltages = [i.u1, i.u2, i.u3];
-            let lin = match &self.vehicle {
-                Some(v) => v.linearize(&self.snap.state, voltages, &self.held(v)),
-                None => {
-                    let (v, x) = self.provisional()?;
-                    v.linearize(&x, voltages, &self.held(&v))
-                }
-            };
-            self.jacobian = Some(lin);
-        }
-        self.jacobian
-            .as_ref()
-            .ok_or_else(|| "no Jacobian was computed".to_string())
+        self.ensure_blocks(Blocks::ALL)?;
+        Ok(&self.jacobian.get_mut().lin)
     }
 
-    /// The cached Jacobians, if [`Plant::linearization`] computed them for
-    /// the current point.
-    pub fn cached_linearization(&self) -> Option<&Linearization> {
-        self.jacobian.as_ref()
+    /// Whether the Jacobians can be computed at the current point (the
+    /// vehicle exists, or the parameters give a provisional one).
+    pub fn can_linearize(&self) -> Result<(), String> {
+        match &self.vehicle {
+            Some(_) => Ok(()),
+            None => self.provisional().map(|_| ()),
+        }
     }
+
+    /// Computes the blocks of `needed` not yet computed at this point (each
+    /// once per point, in the order `A`, `B`, `C`/`D`, which reads `A` and
+    /// `B`), then lends the Jacobians to `read`.
+    pub fn with_jacobians<R>(
+        &self,
+        needed: Blocks,
+        read: impl FnOnce(&Linearization) -> R,
+    ) -> Result<R, String> {
+        self.ensure_blocks(needed)?;
+        let cache = self
+            .jacobian
+            .try_borrow()
+            .map_err(|_| "the Jacobians are being computed".to_string())?;
+        Ok(read(&cache.lin))
+    }
+
+    /// See [`Plant::with_jacobians`].
+    fn ensure_blocks(&self, needed: Blocks) -> Result<(), String> {
+        let mut cache = self
+            .jacobian
+            .try_borrow_mut()
+            .map_err(|_| "the Jacobians are being computed".to_string())?;
+        let needed = needed.with_prerequisites();
+        let missing = [
+            (needed.states && !cache.done.states, Block::States),
+            (needed.inputs && !cache.done.inputs, Block::Inputs),
+            (needed.outputs && !cache.done.outputs, Block::Outputs),
+        ];
+        if missing.iter().all(|(m, _)| !m) {
+            return Ok(());
+        }
+        let i = &self.snap.inputs;
+        let voltages = [i.u1, i.u2, i.u3];
+        let provisional;
+        let (v, x) = match &self.vehicle {
+            Some(v) => (v, &self.snap.state),
+            None => {
+                provisional = self.provisional()?;
+                (&provisional.0, &provisional.1)
+            }
+        };
+        let held = self.held(v);
+        let cache = &mut *cache;
+        for (_, block) in missing.iter().filter(|(m, _)| *m) {
+            v.linearize_block(x, voltages, &held, *block, &mut cache.lin);
+        }
+        cache.done = cache.done.union(needed);
+        Ok(())
+    }
+}
+
+/// Which blocks of the [`Linearization`] a request reads (or a cache holds).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Blocks {
+    /// `A = ∂ẋ/∂x`.
+    pub states: bool,
+    /// `B = ∂ẋ/∂u`.
+    pub inputs: bool,
+    /// `C = ∂y/∂x`, `D = ∂y/∂u`.
+    pub outputs: bool,
+}
+
+impl Blocks {
+    /// Every block.
+    pub const ALL: Blocks = Blocks {
+        states: true,
+        inputs: true,
+        outputs: true,
+    };
+
+    /// Both sets of blocks.
+    pub fn union(self, other: Blocks) -> Blocks {
+        Blocks {
+            states: self.states || other.states,
+            inputs: self.inputs || other.inputs,
+            outputs: self.outputs || other.outputs,
+        }
+    }
+
+    /// With `A` and `B`, which `C` and `D` are computed from.
+    fn with_prerequisites(self) -> Blocks {
+        Blocks {
+            states: self.states || self.outputs,
+            inputs: self.inputs || self.outputs,
+            outputs: self.outputs,
+        }
+    }
+}
+
+/// The Jacobians at the current point and which of their blocks hold it.
+#[derive(Clone, Debug)]
+struct JacobianCache {
+    lin: Linearization,
+    done: Blocks,
 }
 
 /// Smallest quaternion norm [`Plant::set_continuous_states`] accepts.
@@ -638,4 +777,103 @@ pub fn euler_range_note(start: &OutputValues) -> Option<String> {
         "the start values (phi, theta, psi) = ({phi}, {theta}, {psi}) rad lie outside the ranges the outputs take (phi and psi in [-pi, pi], theta in [-pi/2, pi/2]); they are accepted as the same attitude, which the outputs show as the equivalent angles (phi, theta, psi) = ({}, {}, {}) rad",
         shown.x, shown.y, shown.z
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// Whether two state vectors hold the same bits.
+    fn same_bits(a: &StateVector, b: &StateVector) -> bool {
+        a.iter()
+            .zip(b.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+
+    /// Whether two linearizations hold the same bits in all four blocks.
+    fn same_jacobians(a: &Linearization, b: &Linearization) -> bool {
+        let bits = |m: &[f64], n: &[f64]| m.iter().zip(n).all(|(x, y)| x.to_bits() == y.to_bits());
+        bits(a.a.as_slice(), b.a.as_slice())
+            && bits(a.b.as_slice(), b.b.as_slice())
+            && bits(a.c.as_slice(), b.c.as_slice())
+            && bits(a.d.as_slice(), b.d.as_slice())
+    }
+
+    /// The derivative and Jacobians computed afresh from the plant's state,
+    /// inputs and vehicle, without the caches.
+    fn uncached(p: &Plant) -> (StateVector, Linearization) {
+        let v = p.vehicle().unwrap();
+        let held = p.held(v);
+        let i = &p.snap.inputs;
+        (
+            v.derivative_model_exchange(&p.snap.state, &held),
+            v.linearize(&p.snap.state, [i.u1, i.u2, i.u3], &held),
+        )
+    }
+
+    /// Fills both caches, applies `change`, and checks that what the plant
+    /// then returns (computed, then read from the cache) is the uncached
+    /// computation bit for bit; returns whether the derivative changed.
+    fn check_after(p: &mut Plant, change: impl FnOnce(&mut Plant)) -> bool {
+        let before = p.derivatives().unwrap();
+        p.linearization().unwrap();
+        assert!(p.derivative.get().is_some() && p.jacobian.get_mut().done == Blocks::ALL);
+        change(p);
+        let (dx, lin) = uncached(p);
+        for _ in 0..2 {
+            assert!(same_bits(&p.derivatives().unwrap(), &dx));
+            assert!(same_jacobians(p.linearization().unwrap(), &lin));
+        }
+        !same_bits(&before, &dx)
+    }
+
+    #[test]
+    fn the_cached_derivative_and_jacobians_follow_every_change_bit_for_bit() {
+        let mut p = Plant::new();
+        p.use_model_exchange();
+        p.set(RealVar::Input(Input::u1), 7.0).unwrap();
+        p.set(RealVar::Input(Input::current_n), 0.2).unwrap();
+        p.set(RealVar::Output(Output::u), 0.5).unwrap();
+        p.set(RealVar::Output(Output::r), 0.2).unwrap();
+        p.initialize(None).unwrap();
+        // A state.
+        assert!(check_after(&mut p, |p| {
+            let mut x = p.snap.state;
+            x[QUAT + 1] += 0.01;
+            x[THRUST] += 1.0;
+            p.set_continuous_states(&x).unwrap();
+        }));
+        // The same state again keeps the cache, and it is still right.
+        assert!(!check_after(&mut p, |p| {
+            let x = p.snap.state;
+            p.set_continuous_states(&x).unwrap();
+        }));
+        // Inputs: a voltage, the current, an external force.
+        assert!(check_after(&mut p, |p| {
+            p.set(RealVar::Input(Input::u2), -5.0).unwrap();
+        }));
+        assert!(check_after(&mut p, |p| {
+            p.set(RealVar::Input(Input::current_e), -0.3).unwrap();
+        }));
+        assert!(check_after(&mut p, |p| {
+            p.set(RealVar::Input(Input::F_ext_n), 12.0).unwrap();
+        }));
+        // A tunable parameter (after initialization: the vehicle is rebuilt).
+        let tunable = Param::ALL.iter().copied().find(|q| q.is_tunable()).unwrap();
+        assert!(check_after(&mut p, |p| {
+            let v = p.parameters().get(tunable);
+            p.set(RealVar::Param(tunable), 1.5 * v - 0.5).unwrap();
+        }));
+        // Time: the model is autonomous, so the values stay, but they are
+        // recomputed, not assumed.
+        check_after(&mut p, |p| p.set_time(p.time() + 0.25));
+        // A Co-Simulation step and a restored snapshot move the state too.
+        let saved = p.snapshot();
+        assert!(check_after(&mut p, |p| {
+            let t = p.time();
+            p.step(t, 0.05).unwrap();
+        }));
+        assert!(check_after(&mut p, |p| p.restore(&saved, true).unwrap()));
+    }
 }

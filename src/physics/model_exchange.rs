@@ -28,7 +28,7 @@ use super::restoring::restoring_forces_jacobian;
 use super::rigid_body::coriolis_rb_forces_jacobian;
 use super::skew;
 use super::vehicle::{HeldInputs, StateVector, Vehicle, NU, POS, QUAT, STATE_LEN, THRUST};
-use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3, Vector4, Vector6};
+use nalgebra::{Matrix3, Matrix4, Matrix6, SMatrix, Vector3, Vector4, Vector6};
 
 /// Number of inputs: `u1, u2, u3, current_n, current_e, current_d`, the NED
 /// force `F_ext_n, F_ext_e, F_ext_d` and the body generalized force
@@ -97,64 +97,89 @@ impl Vehicle {
 
     /// The exact Jacobians of [`Vehicle::derivative_model_exchange`] and of
     /// the outputs (computed from `q̂`) at state `x`, voltages `voltages`
-    /// and the inputs `held` made of them.
+    /// and the inputs `held` made of them: the three blocks of
+    /// [`Vehicle::linearize_block`] in order.
     pub fn linearize(
         &self,
         x: &StateVector,
         voltages: [f64; 3],
         held: &HeldInputs,
     ) -> Linearization {
-        let q: Vector4<f64> = x.fixed_rows::<4>(QUAT).into_owned();
-        let chain = normalization_jacobian(&q);
-        let q_hat = q / q.norm();
-        let rot = rotation_from_quaternion(&q_hat);
-        let nu: Vector6<f64> = x.fixed_rows::<6>(NU).into_owned();
-        let v = Vector3::new(nu[0], nu[1], nu[2]);
-        let omega = Vector3::new(nu[3], nu[4], nu[5]);
-        let current_body = rot.transpose() * held.current_ned;
-        let mut nu_r = nu;
-        nu_r.fixed_rows_mut::<3>(0).copy_from(&(v - current_body));
+        let mut lin = Linearization {
+            a: SMatrix::zeros(),
+            b: SMatrix::zeros(),
+            c: SMatrix::zeros(),
+            d: SMatrix::zeros(),
+        };
+        for block in [Block::States, Block::Inputs, Block::Outputs] {
+            self.linearize_block(x, voltages, held, block, &mut lin);
+        }
+        lin
+    }
 
-        // ∂F/∂ν_r of F = τ − C_RB ν_r − C_A ν_r − D ν_r − g.
-        let d_forces_d_nu_r =
-            -(coriolis_rb_forces_jacobian(self.parameters().m, &self.r_g, &self.inertia_co, &nu_r)
-                + coriolis_a_forces_jacobian(&self.mass_a, &nu_r)
-                + Matrix6::from_diagonal(&damping_forces_jacobian(
-                    &self.damping_linear,
-                    &self.damping_quadratic,
-                    &nu_r,
-                )));
+    /// Writes one block of [`Vehicle::linearize`] into `lin` in place (every
+    /// entry of it; nothing else): `A` ([`Block::States`]), `B`
+    /// ([`Block::Inputs`]) or `C` and `D` ([`Block::Outputs`], which copies
+    /// rows of `A` and `B`: those must be written first). An importer's
+    /// state Jacobian needs `A` alone.
+    pub fn linearize_block(
+        &self,
+        x: &StateVector,
+        voltages: [f64; 3],
+        held: &HeldInputs,
+        block: Block,
+        lin: &mut Linearization,
+    ) {
+        let pt = Point::of(x, held);
+        match block {
+            Block::States => self.state_jacobian(&pt, held, &mut lin.a),
+            Block::Inputs => self.input_jacobian(&pt, voltages, &mut lin.b),
+            Block::Outputs => self.output_jacobians(&pt, voltages, lin),
+        }
+    }
+
+    /// `∂F/∂ν_r` of `F = τ − C_RB ν_r − C_A ν_r − D ν_r − g`.
+    fn forces_jacobian_nu_r(&self, nu_r: &Vector6<f64>) -> Matrix6<f64> {
+        -(coriolis_rb_forces_jacobian(self.parameters().m, &self.r_g, &self.inertia_co, nu_r)
+            + coriolis_a_forces_jacobian(&self.mass_a, nu_r)
+            + Matrix6::from_diagonal(&damping_forces_jacobian(
+                &self.damping_linear,
+                &self.damping_quadratic,
+                nu_r,
+            )))
+    }
+
+    /// `A = ∂ẋ/∂x`.
+    fn state_jacobian(
+        &self,
+        pt: &Point,
+        held: &HeldInputs,
+        a: &mut SMatrix<f64, STATE_LEN, STATE_LEN>,
+    ) {
+        let (q, chain, q_hat, rot) = (&pt.q, &pt.chain, &pt.q_hat, &pt.rot);
+        let d_forces_d_nu_r = self.forces_jacobian_nu_r(&pt.nu_r);
         let d_forces_d_v_r = d_forces_d_nu_r.fixed_columns::<3>(0).into_owned();
         // The current in the body frame and the down direction, through q̂.
-        let d_current_d_q = rotate_to_body_jacobian(&q_hat, &held.current_ned) * chain;
-        let d_down_d_q = rotate_to_body_jacobian(&q_hat, &Vector3::z()) * chain;
+        let d_current_d_q = rotate_to_body_jacobian(q_hat, &held.current_ned) * chain;
+        let d_down_d_q = rotate_to_body_jacobian(q_hat, &Vector3::z()) * chain;
         let d_forces_d_q = -(d_forces_d_v_r * d_current_d_q)
             - restoring_forces_jacobian(self.weight, self.buoyancy, &self.r_g, &self.r_b)
                 * d_down_d_q;
         // The current-rate term ν̇₁ += −ω × Rᵀv_c.
-        let s_omega = skew(&omega);
+        let s_omega = skew(&pt.omega);
 
-        let slopes = Vector3::from_fn(|i, _| {
-            self.thrusters()
-                .get(i)
-                .map_or(0.0, |t| t.steady_thrust_slope(voltages[i]))
-        });
-
-        let mut a = SMatrix::<f64, STATE_LEN, STATE_LEN>::zeros();
-        let mut b = SMatrix::<f64, STATE_LEN, { INPUT_LEN }>::zeros();
-        let mut c = SMatrix::<f64, OUTPUT_LEN, STATE_LEN>::zeros();
-        let mut d = SMatrix::<f64, OUTPUT_LEN, { INPUT_LEN }>::zeros();
-
+        a.fill(0.0);
         // ṗ = R(q̂) v
         a.fixed_view_mut::<3, 4>(POS, QUAT)
-            .copy_from(&(rotate_jacobian(&q_hat, &v) * chain));
-        a.fixed_view_mut::<3, 3>(POS, NU).copy_from(&rot);
+            .copy_from(&(rotate_jacobian(q_hat, &pt.v) * chain));
+        a.fixed_view_mut::<3, 3>(POS, NU).copy_from(rot);
         // q̇ = ½ Q(q̂) ω + λ (1 − |q|²) q
         a.fixed_view_mut::<4, 4>(QUAT, QUAT).copy_from(
-            &(quaternion_rate_jacobian_q(&omega) * chain + quaternion_norm_restoring_jacobian(&q)),
+            &(quaternion_rate_jacobian_q(&pt.omega) * chain
+                + quaternion_norm_restoring_jacobian(q)),
         );
         a.fixed_view_mut::<4, 3>(QUAT, NU + 3)
-            .copy_from(&quaternion_rate_jacobian_omega(&q_hat));
+            .copy_from(&quaternion_rate_jacobian_omega(q_hat));
         // ν̇ = M⁻¹ F + [−ω × Rᵀ v_c ; 0]
         let mut nu_dot_q = self.mass_inv * d_forces_d_q;
         let mut current_rate_q = nu_dot_q.fixed_rows_mut::<3>(0);
@@ -162,8 +187,52 @@ impl Vehicle {
         a.fixed_view_mut::<6, 4>(NU, QUAT).copy_from(&nu_dot_q);
         let mut nu_dot_nu = self.mass_inv * d_forces_d_nu_r;
         let mut current_rate_omega = nu_dot_nu.fixed_view_mut::<3, 3>(0, 3);
-        current_rate_omega += skew(&current_body);
+        current_rate_omega += skew(&pt.current_body);
         a.fixed_view_mut::<6, 6>(NU, NU).copy_from(&nu_dot_nu);
+
+        for (i, t) in self.thrusters().iter().enumerate() {
+            if t.has_lag() {
+                // Ṫ = (T_ss(u) − T)/tau; the thrust is the lag state.
+                let column = self.mass_inv * self.allocation.column(i);
+                a.fixed_view_mut::<6, 1>(NU, THRUST + i).copy_from(&column);
+                a[(THRUST + i, THRUST + i)] = -1.0 / t.tau;
+            }
+        }
+
+        // τ_ext = [I; S(r_att)] Rᵀ f_n + τ_body
+        if let Some(ext) = &held.external {
+            let point = point_force_about_co_jacobian(self.attachment_point());
+            let d_force_d_q = rotate_to_body_jacobian(q_hat, &ext.ned) * chain;
+            let mut nu_dot_q = a.fixed_view_mut::<6, 4>(NU, QUAT);
+            nu_dot_q += self.mass_inv * point * d_force_d_q;
+        }
+    }
+
+    /// The slope `dT_ss/du` of each thruster at its voltage.
+    fn thrust_slopes(&self, voltages: [f64; 3]) -> Vector3<f64> {
+        Vector3::from_fn(|i, _| {
+            self.thrusters()
+                .get(i)
+                .map_or(0.0, |t| t.steady_thrust_slope(voltages[i]))
+        })
+    }
+
+    /// `B = ∂ẋ/∂u`.
+    fn input_jacobian(
+        &self,
+        pt: &Point,
+        voltages: [f64; 3],
+        b: &mut SMatrix<f64, STATE_LEN, INPUT_LEN>,
+    ) {
+        let rot = &pt.rot;
+        let d_forces_d_v_r = self
+            .forces_jacobian_nu_r(&pt.nu_r)
+            .fixed_columns::<3>(0)
+            .into_owned();
+        let s_omega = skew(&pt.omega);
+        let slopes = self.thrust_slopes(voltages);
+
+        b.fill(0.0);
         let mut nu_dot_current = self.mass_inv * (-(d_forces_d_v_r * rot.transpose()));
         let mut current_rate_current = nu_dot_current.fixed_rows_mut::<3>(0);
         current_rate_current -= s_omega * rot.transpose();
@@ -171,32 +240,37 @@ impl Vehicle {
             .copy_from(&nu_dot_current);
 
         for (i, t) in self.thrusters().iter().enumerate() {
-            let column = self.mass_inv * self.allocation.column(i);
             if t.has_lag() {
-                // Ṫ = (T_ss(u) − T)/tau; the thrust is the lag state.
-                a.fixed_view_mut::<6, 1>(NU, THRUST + i).copy_from(&column);
-                a[(THRUST + i, THRUST + i)] = -1.0 / t.tau;
                 b[(THRUST + i, i)] = slopes[i] / t.tau;
-                c[(THRUST_OUT + i, THRUST + i)] = 1.0;
             } else {
                 // The thrust is T_ss(u) itself; the frozen lag state has Ṫ = 0.
+                let column = self.mass_inv * self.allocation.column(i);
                 b.fixed_view_mut::<6, 1>(NU, i)
                     .copy_from(&(column * slopes[i]));
-                d[(THRUST_OUT + i, i)] = slopes[i];
             }
         }
 
-        // τ_ext = [I; S(r_att)] Rᵀ f_n + τ_body
         let point = point_force_about_co_jacobian(self.attachment_point());
-        if let Some(ext) = &held.external {
-            let d_force_d_q = rotate_to_body_jacobian(&q_hat, &ext.ned) * chain;
-            let mut nu_dot_q = a.fixed_view_mut::<6, 4>(NU, QUAT);
-            nu_dot_q += self.mass_inv * point * d_force_d_q;
-        }
         b.fixed_view_mut::<6, 3>(NU, EXTERNAL_NED_IN)
             .copy_from(&(self.mass_inv * point * rot.transpose()));
         b.fixed_view_mut::<6, 6>(NU, EXTERNAL_BODY_IN)
             .copy_from(&self.mass_inv);
+    }
+
+    /// `C = ∂y/∂x` and `D = ∂y/∂u` (reading the rows of `lin.a`, `lin.b`).
+    fn output_jacobians(&self, pt: &Point, voltages: [f64; 3], lin: &mut Linearization) {
+        let (chain, q_hat, rot) = (&pt.chain, &pt.q_hat, &pt.rot);
+        let slopes = self.thrust_slopes(voltages);
+        let Linearization { a, b, c, d } = lin;
+        c.fill(0.0);
+        d.fill(0.0);
+        for (i, t) in self.thrusters().iter().enumerate() {
+            if t.has_lag() {
+                c[(THRUST_OUT + i, THRUST + i)] = 1.0;
+            } else {
+                d[(THRUST_OUT + i, i)] = slopes[i];
+            }
+        }
 
         // Outputs: the position and ν are states; the angles come from q̂.
         for k in 0..3 {
@@ -206,9 +280,9 @@ impl Vehicle {
             c[(NU_OUT + k, NU + k)] = 1.0;
         }
         for (k, gradient) in [
-            roll_gradient(&q_hat),
-            pitch_gradient(&q_hat),
-            yaw_gradient(&q_hat),
+            roll_gradient(q_hat),
+            pitch_gradient(q_hat),
+            yaw_gradient(q_hat),
         ]
         .iter()
         .enumerate()
@@ -229,13 +303,71 @@ impl Vehicle {
         c.fixed_view_mut::<3, 3>(ATTACHMENT_OUT, POS)
             .copy_from(&Matrix3::identity());
         c.fixed_view_mut::<3, 4>(ATTACHMENT_OUT, QUAT)
-            .copy_from(&(rotate_jacobian(&q_hat, r_att) * chain));
+            .copy_from(&(rotate_jacobian(q_hat, r_att) * chain));
         c.fixed_view_mut::<3, 4>(ATTACHMENT_VELOCITY_OUT, QUAT)
-            .copy_from(&(rotate_jacobian(&q_hat, &point_velocity_body(&v, &omega, r_att)) * chain));
+            .copy_from(
+                &(rotate_jacobian(q_hat, &point_velocity_body(&pt.v, &pt.omega, r_att)) * chain),
+            );
         c.fixed_view_mut::<3, 3>(ATTACHMENT_VELOCITY_OUT, NU)
-            .copy_from(&rot);
+            .copy_from(rot);
         c.fixed_view_mut::<3, 3>(ATTACHMENT_VELOCITY_OUT, NU + 3)
             .copy_from(&(-(rot * skew(r_att))));
-        Linearization { a, b, c, d }
+    }
+}
+
+/// A block of the [`Linearization`], as [`Vehicle::linearize_block`]
+/// computes them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Block {
+    /// `A = ∂ẋ/∂x`.
+    States,
+    /// `B = ∂ẋ/∂u`.
+    Inputs,
+    /// `C = ∂y/∂x` and `D = ∂y/∂u` (copies rows of `A` and `B`).
+    Outputs,
+}
+
+/// What every block of the linearization at one point starts from.
+struct Point {
+    /// The quaternion state `q` (not normalized).
+    q: Vector4<f64>,
+    /// `∂q̂/∂q`.
+    chain: Matrix4<f64>,
+    /// `q̂ = q/|q|`.
+    q_hat: Vector4<f64>,
+    /// `R(q̂)`.
+    rot: Matrix3<f64>,
+    /// `ν₁ = (u, v, w)`.
+    v: Vector3<f64>,
+    /// `ω = (p, q, r)`.
+    omega: Vector3<f64>,
+    /// `Rᵀ v_c`.
+    current_body: Vector3<f64>,
+    /// `ν_r = ν − [Rᵀ v_c; 0]`.
+    nu_r: Vector6<f64>,
+}
+
+impl Point {
+    fn of(x: &StateVector, held: &HeldInputs) -> Point {
+        let q: Vector4<f64> = x.fixed_rows::<4>(QUAT).into_owned();
+        let chain = normalization_jacobian(&q);
+        let q_hat = q / q.norm();
+        let rot = rotation_from_quaternion(&q_hat);
+        let nu: Vector6<f64> = x.fixed_rows::<6>(NU).into_owned();
+        let v = Vector3::new(nu[0], nu[1], nu[2]);
+        let omega = Vector3::new(nu[3], nu[4], nu[5]);
+        let current_body = rot.transpose() * held.current_ned;
+        let mut nu_r = nu;
+        nu_r.fixed_rows_mut::<3>(0).copy_from(&(v - current_body));
+        Point {
+            q,
+            chain,
+            q_hat,
+            rot,
+            v,
+            omega,
+            current_body,
+            nu_r,
+        }
     }
 }
