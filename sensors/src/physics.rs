@@ -103,7 +103,12 @@ pub fn centripetal_acceleration(m: &Motion, r: Vec3) -> Vec3 {
 
 /// Rᵀ g_n with g_n = (0, 0, g): gravity in body axes.
 pub fn gravity_in_body(m: &Motion, g: f64) -> Vec3 {
-    ned_to_body(&rotation(m.euler), [0.0, 0.0, g])
+    gravity_in_body_of(&rotation(m.euler), g)
+}
+
+/// [`gravity_in_body`] with the rotation `r = R(Θ)` already formed.
+pub fn gravity_in_body_of(r: &Mat3, g: f64) -> Vec3 {
+    ned_to_body(r, [0.0, 0.0, g])
 }
 
 /// a_P = ν̇₁ + ω × ν₁ + ω̇ × r + ω × (ω × r): the inertial acceleration of
@@ -122,8 +127,14 @@ pub fn point_acceleration(m: &Motion, r: Vec3) -> Vec3 {
 /// f = a_P − Rᵀ g_n: the specific force an accelerometer at r measures, in
 /// body axes. A level vehicle at rest reads (0, 0, −g): body z points down.
 pub fn specific_force(m: &Motion, r: Vec3, g: f64) -> Vec3 {
+    specific_force_of(m, &rotation(m.euler), r, g)
+}
+
+/// [`specific_force`] with the rotation `rot = R(Θ)` of `m` already formed
+/// (one rotation for every sensor sampled in a step).
+pub fn specific_force_of(m: &Motion, rot: &Mat3, r: Vec3, g: f64) -> Vec3 {
     let a = point_acceleration(m, r);
-    let gb = gravity_in_body(m, g);
+    let gb = gravity_in_body_of(rot, g);
     [a[0] - gb[0], a[1] - gb[1], a[2] - gb[2]]
 }
 
@@ -134,7 +145,12 @@ pub fn point_velocity(m: &Motion, r: Vec3) -> Vec3 {
 
 /// p_P = η₁ + R(Θ) r: NED position of the point at r.
 pub fn point_position(m: &Motion, r: Vec3) -> Vec3 {
-    add(m.position, body_to_ned(&rotation(m.euler), r))
+    point_position_of(m, &rotation(m.euler), r)
+}
+
+/// [`point_position`] with the rotation `rot = R(Θ)` of `m` already formed.
+pub fn point_position_of(m: &Motion, rot: &Mat3, r: Vec3) -> Vec3 {
+    add(m.position, body_to_ned(rot, r))
 }
 
 /// The depth (NED z) of the point at r: the third component of

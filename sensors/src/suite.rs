@@ -5,7 +5,8 @@
 
 use crate::errors::{ErrorSpec, Sensor};
 use crate::physics::{
-    point_depth, point_position, point_velocity, specific_force, wrap_angle, Motion, Vec3,
+    point_depth, point_position, point_position_of, point_velocity, rotation, specific_force,
+    specific_force_of, wrap_angle, Motion, Vec3,
 };
 
 /// The noise parameters shared by the axes of one sensor (biases are per axis).
@@ -333,13 +334,30 @@ impl Suite {
         if due.iter().all(|&n| n == 0) {
             return Ok(());
         }
-        let t = Truth::of(m, &self.config);
+        // Only the true values of the sensors due are computed, the rotation
+        // once for all of them (as [`Truth::of`] computes them).
+        let c = &self.config;
         let [dp, di, dc, dd, du] = due;
-        (0..dp).for_each(|_| self.pressure.sample(t.depth));
-        (0..di).for_each(|_| self.imu.sample(t.imu));
-        (0..dc).for_each(|_| self.compass.sample(t.heading));
-        (0..dd).for_each(|_| self.dvl.sample(t.dvl));
-        (0..du).for_each(|_| self.usbl.sample(t.usbl));
+        let rot = (dp > 0 || di > 0 || du > 0).then(|| rotation(m.euler));
+        if let (true, Some(rot)) = (dp > 0, &rot) {
+            let depth = [point_position_of(m, rot, c.pressure_mount)[2]];
+            (0..dp).for_each(|_| self.pressure.sample(depth));
+        }
+        if let (true, Some(rot)) = (di > 0, &rot) {
+            let f = specific_force_of(m, rot, c.imu_mount, c.g);
+            let [p, q, r] = m.rates;
+            let imu = [p, q, r, f[0], f[1], f[2]];
+            (0..di).for_each(|_| self.imu.sample(imu));
+        }
+        (0..dc).for_each(|_| self.compass.sample([m.euler[2]]));
+        if dd > 0 {
+            let dvl = point_velocity(m, c.dvl_mount);
+            (0..dd).for_each(|_| self.dvl.sample(dvl));
+        }
+        if let (true, Some(rot)) = (du > 0, &rot) {
+            let usbl = point_position_of(m, rot, c.usbl_mount);
+            (0..du).for_each(|_| self.usbl.sample(usbl));
+        }
         Ok(())
     }
 
