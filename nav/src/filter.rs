@@ -27,7 +27,18 @@ pub const PITCH_LIMIT: f64 = 1.5;
 
 /// Angle wrapped into (−π, π].
 pub fn wrap_angle(a: f64) -> f64 {
-    let w = a.rem_euclid(2.0 * PI);
+    // For |a| < 2π the remainder is `a` itself (fmod is exact), so
+    // `rem_euclid` is a + 2π for a < 0 and a otherwise: the same bits
+    // without the library call, which only angles beyond ±2π then need.
+    let w = if a.abs() < 2.0 * PI {
+        if a < 0.0 {
+            a + 2.0 * PI
+        } else {
+            a
+        }
+    } else {
+        a.rem_euclid(2.0 * PI)
+    };
     if w > PI {
         w - 2.0 * PI
     } else {
@@ -58,9 +69,11 @@ fn sub(a: Vec3, b: Vec3) -> Vec3 {
 
 /// R(Θ) = Rz(ψ) Ry(θ) Rx(φ), body → NED (Fossen 2011, eq. 2.18).
 pub fn rotation(phi: f64, theta: f64, psi: f64) -> [[f64; 3]; 3] {
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sp, cp) = psi.sin_cos();
+    rotation_of(phi.sin_cos(), theta.sin_cos(), psi.sin_cos())
+}
+
+/// [`rotation`] from the (sine, cosine) pairs of φ, θ, ψ.
+fn rotation_of((sf, cf): (f64, f64), (st, ct): (f64, f64), (sp, cp): (f64, f64)) -> Mat3 {
     [
         [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
         [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],
@@ -76,8 +89,11 @@ pub fn body_to_ned(phi: f64, theta: f64, psi: f64, v: Vec3) -> Vec3 {
 /// Θ̇ = T(Θ) ω, the Euler-angle rates of the body rates ω (Fossen 2011,
 /// eq. 2.28–2.29).
 pub fn euler_rates(phi: f64, theta: f64, omega: Vec3) -> Vec3 {
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
+    euler_rates_of(phi.sin_cos(), theta.sin_cos(), omega)
+}
+
+/// [`euler_rates`] from the (sine, cosine) pairs of φ and θ.
+fn euler_rates_of((sf, cf): (f64, f64), (st, ct): (f64, f64), omega: Vec3) -> Vec3 {
     let [p, q, r] = omega;
     [
         p + (sf * q + cf * r) * st / ct,
@@ -618,8 +634,10 @@ impl Navigator {
         let omega = self.rates(samples);
         let s = &mut self.state;
         let [phi, theta, psi] = s.attitude;
-        let before = body_to_ned(phi, theta, psi, s.velocity);
-        let rates = euler_rates(phi, theta, omega);
+        // R(Θ̂) and T(Θ̂) share the sines and cosines of φ̂ and θ̂.
+        let (sc_phi, sc_theta) = (phi.sin_cos(), theta.sin_cos());
+        let before = mat_vec(&rotation_of(sc_phi, sc_theta, psi.sin_cos()), s.velocity);
+        let rates = euler_rates_of(sc_phi, sc_theta, omega);
         s.attitude = [
             wrap_angle(phi + dt * rates[0]),
             (theta + dt * rates[1]).clamp(-PITCH_LIMIT, PITCH_LIMIT),
