@@ -174,7 +174,11 @@ impl Model for Plant {
     }
 
     fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
-        let state = StateVector::from_iterator(x.iter().copied());
+        // The layer checked the length; a short slice would leave zeros.
+        let mut state = StateVector::zeros();
+        for (s, v) in state.iter_mut().zip(x) {
+            *s = *v;
+        }
         Plant::set_continuous_states(self, &state)
     }
 
@@ -206,36 +210,51 @@ impl Model for Plant {
     }
 
     fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
-        self.with_jacobians(blocks_read(&[unknown], &[known]), |lin| {
-            partial(lin, unknown, known)
-        })?
+        let needed = blocks_read(slot(&UNKNOWN_ROW, unknown), slot(&KNOWN_COLUMN, known));
+        self.with_jacobians(needed, |lin, _| partial(lin, unknown, known))?
     }
 
-    /// One pass resolving every value reference and checking every entry,
-    /// one reading them: no call per entry.
+    /// The value references resolved once into rows and columns of
+    /// `[A B; C D]`, the blocks they read computed (once per point), then the
+    /// entries read by index: no call per entry, and a finiteness check per
+    /// entry only in a block that has a non-finite one.
     fn partial_derivatives(
         &self,
         unknowns: &[u32],
         knowns: &[u32],
         visit: &mut dyn FnMut(usize, usize, f64),
     ) -> Result<(), String> {
-        self.with_jacobians(blocks_read(unknowns, knowns), |lin| {
-            let valid = unknowns.iter().all(|&u| slot(&UNKNOWN_ROW, u).is_some())
-                && knowns.iter().all(|&k| slot(&KNOWN_COLUMN, k).is_some())
-                && unknowns
-                    .iter()
-                    .all(|&u| knowns.iter().all(|&k| entry(lin, u, k).is_finite()));
-            if !valid {
-                // The first failing pair in row-major order names the error.
+        let mut rows = [0u8; RESOLVED_LEN];
+        let mut columns = [0u8; RESOLVED_LEN];
+        let (Some(rows), Some(columns)) = (
+            resolve(unknowns, &UNKNOWN_ROW, &mut rows),
+            resolve(knowns, &KNOWN_COLUMN, &mut columns),
+        ) else {
+            // A reference that is refused, or more than RESOLVED_LEN of them.
+            return self.partial_derivatives_by_pair(unknowns, knowns, visit);
+        };
+        let state_row = rows.iter().any(|&r| usize::from(r) < STATE_LEN);
+        let output_row = rows.iter().any(|&r| usize::from(r) >= STATE_LEN);
+        let state_column = columns.iter().any(|&c| usize::from(c) < STATE_LEN);
+        let input_column = columns.iter().any(|&c| usize::from(c) >= STATE_LEN);
+        let needed = Blocks {
+            states: state_row && state_column,
+            inputs: state_row && input_column,
+            outputs: output_row && !columns.is_empty(),
+        };
+        self.with_jacobians(needed, |lin, finite| {
+            if finite.union(needed) != finite {
+                // Some entry may be non-finite: the first in row-major order
+                // is refused with its message.
                 for &u in unknowns {
                     for &k in knowns {
                         partial(lin, u, k)?;
                     }
                 }
             }
-            for (i, &u) in unknowns.iter().enumerate() {
-                for (j, &k) in knowns.iter().enumerate() {
-                    visit(i, j, entry(lin, u, k));
+            for (i, &r) in rows.iter().enumerate() {
+                for (j, &c) in columns.iter().enumerate() {
+                    visit(i, j, entry_at(lin, usize::from(r), usize::from(c)));
                 }
             }
             Ok(())
@@ -243,31 +262,58 @@ impl Model for Plant {
     }
 }
 
-/// The blocks of the Jacobians the pairs of `unknowns` and `knowns` read:
-/// `A` for state derivatives by states, `B` by inputs, `C`/`D` for outputs
-/// (nothing for a reference that is neither: it is refused).
-fn blocks_read(unknowns: &[u32], knowns: &[u32]) -> Blocks {
-    let rows = unknowns.iter().filter_map(|&u| slot(&UNKNOWN_ROW, u));
-    let (mut derivatives, mut outputs) = (false, false);
-    for row in rows {
-        if row < STATE_LEN {
-            derivatives = true;
-        } else {
-            outputs = true;
+impl Plant {
+    /// [`Model::partial_derivatives`] pair by pair (a refused reference, or
+    /// more references than fit the resolved tables).
+    fn partial_derivatives_by_pair(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        visit: &mut dyn FnMut(usize, usize, f64),
+    ) -> Result<(), String> {
+        for &u in unknowns {
+            for &k in knowns {
+                self.partial_derivative(u, k)?;
+            }
         }
-    }
-    let (mut states, mut inputs) = (false, false);
-    for column in knowns.iter().filter_map(|&k| slot(&KNOWN_COLUMN, k)) {
-        if column < STATE_LEN {
-            states = true;
-        } else {
-            inputs = true;
+        for (i, &u) in unknowns.iter().enumerate() {
+            for (j, &k) in knowns.iter().enumerate() {
+                visit(i, j, self.partial_derivative(u, k)?);
+            }
         }
+        Ok(())
     }
+}
+
+/// The most unknowns (knowns) one `GetDirectionalDerivative` resolves into
+/// rows (columns) on the stack; more go pair by pair.
+const RESOLVED_LEN: usize = 64;
+
+/// The rows (columns) of `vrs` in `table`, written into `out`; `None` if
+/// one is not in it or there are more than `out` holds.
+fn resolve<'a>(
+    vrs: &[u32],
+    table: &[u8; VR_TABLE_LEN],
+    out: &'a mut [u8; RESOLVED_LEN],
+) -> Option<&'a [u8]> {
+    let out = out.get_mut(..vrs.len())?;
+    for (slot_out, &vr) in out.iter_mut().zip(vrs) {
+        *slot_out = u8::try_from(slot(table, vr)?).ok()?;
+    }
+    Some(out)
+}
+
+/// The blocks of the Jacobians the entry at `row`, `column` of `[A B; C D]`
+/// reads: `A` for a state derivative by a state, `B` by an input, `C`/`D`
+/// for an output (nothing for a reference that is neither: it is refused).
+fn blocks_read(row: Option<usize>, column: Option<usize>) -> Blocks {
+    let (Some(row), Some(column)) = (row, column) else {
+        return Blocks::default();
+    };
     Blocks {
-        states: derivatives && states,
-        inputs: derivatives && inputs,
-        outputs: outputs && (states || inputs),
+        states: row < STATE_LEN && column < STATE_LEN,
+        inputs: row < STATE_LEN && column >= STATE_LEN,
+        outputs: row >= STATE_LEN,
     }
 }
 
@@ -329,10 +375,14 @@ fn slot(table: &[u8; VR_TABLE_LEN], vr: u32) -> Option<usize> {
 /// The entry of `[A B; C D]` at the unknown's row and the known's column
 /// (NaN for a reference that is neither: the callers check them first).
 fn entry(lin: &Linearization, unknown: u32, known: u32) -> f64 {
-    let (Some(row), Some(column)) = (slot(&UNKNOWN_ROW, unknown), slot(&KNOWN_COLUMN, known))
-    else {
-        return f64::NAN;
-    };
+    match (slot(&UNKNOWN_ROW, unknown), slot(&KNOWN_COLUMN, known)) {
+        (Some(row), Some(column)) => entry_at(lin, row, column),
+        _ => f64::NAN,
+    }
+}
+
+/// The entry of `[A B; C D]` at `row`, `column` (NaN outside).
+fn entry_at(lin: &Linearization, row: usize, column: usize) -> f64 {
     match (row.checked_sub(STATE_LEN), column.checked_sub(STATE_LEN)) {
         (None, None) => lin.a.get((row, column)),
         (None, Some(c)) => lin.b.get((row, c)),

@@ -182,6 +182,9 @@ pub struct Plant {
     /// (a `Cell`: [`Plant::derivatives`] reads through `&self`, as
     /// `fmi2GetDerivatives` does); cleared with the Jacobians.
     derivative: Cell<Option<StateVector>>,
+    /// The inputs held for the derivative, once formed; cleared by every
+    /// change of an input or a parameter (not by a state).
+    held_inputs: Cell<Option<HeldInputs>>,
 }
 
 impl Default for Plant {
@@ -209,8 +212,10 @@ impl Default for Plant {
                     d: SMatrix::zeros(),
                 },
                 done: Blocks::default(),
+                finite: Blocks::default(),
             }),
             derivative: Cell::new(None),
+            held_inputs: Cell::new(None),
         }
     }
 }
@@ -376,6 +381,7 @@ impl Plant {
             }
         }
         self.invalidate();
+        self.held_inputs.set(None);
         match var {
             // Calculated: the FMI layer never sets them.
             RealVar::Local(_) | RealVar::Derivative(_) | RealVar::Signal(_) => {}
@@ -451,6 +457,7 @@ impl Plant {
         self.snap.state = x;
         self.vehicle = Some(vehicle);
         self.invalidate();
+        self.held_inputs.set(None);
         Ok(warnings)
     }
 
@@ -494,6 +501,7 @@ impl Plant {
         }
         self.snap = *snap;
         self.invalidate();
+        self.held_inputs.set(None);
         Ok(())
     }
 
@@ -563,7 +571,9 @@ impl Plant {
         }
         match &self.vehicle {
             Some(v) => {
-                let dx = v.derivative_model_exchange(&self.snap.state, &self.held(v));
+                let held = self.held_inputs.get().unwrap_or_else(|| self.held(v));
+                self.held_inputs.set(Some(held));
+                let dx = v.derivative_model_exchange(&self.snap.state, &held);
                 self.derivative.set(Some(dx));
                 Ok(dx)
             }
@@ -610,18 +620,19 @@ impl Plant {
 
     /// Computes the blocks of `needed` not yet computed at this point (each
     /// once per point, in the order `A`, `B`, `C`/`D`, which reads `A` and
-    /// `B`), then lends the Jacobians to `read`.
+    /// `B`), then lends the Jacobians to `read`, with the blocks whose
+    /// every entry is finite.
     pub fn with_jacobians<R>(
         &self,
         needed: Blocks,
-        read: impl FnOnce(&Linearization) -> R,
+        read: impl FnOnce(&Linearization, Blocks) -> R,
     ) -> Result<R, String> {
         self.ensure_blocks(needed)?;
         let cache = self
             .jacobian
             .try_borrow()
             .map_err(|_| "the Jacobians are being computed".to_string())?;
-        Ok(read(&cache.lin))
+        Ok(read(&cache.lin, cache.finite))
     }
 
     /// See [`Plant::with_jacobians`].
@@ -653,6 +664,15 @@ impl Plant {
         let cache = &mut *cache;
         for (_, block) in missing.iter().filter(|(m, _)| *m) {
             v.linearize_block(x, voltages, &held, *block, &mut cache.lin);
+            let lin = &cache.lin;
+            let finite = |m: &[f64]| m.iter().all(|v| v.is_finite());
+            match block {
+                Block::States => cache.finite.states = finite(lin.a.as_slice()),
+                Block::Inputs => cache.finite.inputs = finite(lin.b.as_slice()),
+                Block::Outputs => {
+                    cache.finite.outputs = finite(lin.c.as_slice()) && finite(lin.d.as_slice())
+                }
+            }
         }
         cache.done = cache.done.union(needed);
         Ok(())
@@ -697,11 +717,13 @@ impl Blocks {
     }
 }
 
-/// The Jacobians at the current point and which of their blocks hold it.
+/// The Jacobians at the current point, which of their blocks hold it, and
+/// which of those have only finite entries.
 #[derive(Clone, Debug)]
 struct JacobianCache {
     lin: Linearization,
     done: Blocks,
+    finite: Blocks,
 }
 
 /// Smallest quaternion norm [`Plant::set_continuous_states`] accepts.
