@@ -121,6 +121,21 @@ bench: fmu $(VENV)/.installed
 	-test -d target/bench/pydeps/pythonfmu || $(PY) -m pip install --quiet --disable-pip-version-check --target target/bench/pydeps pythonfmu==0.7.0
 	$(PY) tools/bench.py --fmu $(FMU)
 
+# bench-baseline: the FMU libraries of another commit (BASELINE, default
+# main), built from `git archive` in target/baseline-src (the repository and
+# the work tree are not touched) into target/baseline/, which
+# benches/entry_points.rs then measures side by side with the current build
+# ("before/..." in docs/performance.md). `make bench-baseline bench`.
+BASELINE ?= main
+BASELINE_CRATES := -p amc_rov_iv -p amc_rov_sensors -p amc_rov_nav -p amc_rov_pid -p amc_rov_tether
+.PHONY: bench-baseline
+bench-baseline:
+	rm -rf target/baseline-src target/baseline && mkdir -p target/baseline-src target/baseline
+	git archive $(BASELINE) | tar -x -C target/baseline-src
+	cd target/baseline-src && CARGO_TARGET_DIR=$(CURDIR)/target/baseline-build nice cargo build --release $(BASELINE_CRATES) --lib
+	cp target/baseline-build/release/lib*.so target/baseline/
+	git rev-parse --short $(BASELINE) > target/baseline/COMMIT
+
 # Reliability (issue 3). check-memory: valgrind on tests/memory.rs (10 000
 # instantiate/free + 1 000 life cycles, ~30 s), part of `make test`.
 # reliability: regenerate docs/reliability.md from measured results.

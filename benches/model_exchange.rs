@@ -9,9 +9,11 @@
 //! - `get_derivatives`: `fmi2GetDerivatives` (16 values);
 //! - `set_states_get_derivatives`: `fmi2SetContinuousStates` +
 //!   `fmi2GetDerivatives`, one right-hand-side evaluation of an importer's
-//!   integrator;
-//! - `jacobian_16_calls_new_point`: `fmi2SetContinuousStates` (which
-//!   invalidates the cached linearization) + the full 16×16 Jacobian of the
+//!   integrator, at a new point each call (two states alternate: the plant
+//!   keeps what it computed while the state stays the same bit for bit);
+//! - `jacobian_16_calls_new_point`: `fmi2SetContinuousStates` of the other
+//!   of two states (which invalidates the cached linearization) + the full
+//!   16×16 Jacobian of the
 //!   state derivatives by 16 `fmi2GetDirectionalDerivative` calls, one
 //!   state seeded each, 16 unknowns;
 //! - `jacobian_16_calls_cached`: the same 16 calls at an unchanged point;
@@ -112,6 +114,10 @@ fn benches(c: &mut Criterion) {
     let (vehicle, warnings) = Vehicle::new(&Parameters::default()).expect("default parameters");
     assert!(warnings.is_empty());
     let x = vehicle.initial_state(&start());
+    // A second point, every state moved a little: the "new point" benches
+    // alternate between the two.
+    let points = [x, x.map(|v| v * (1.0 + 1e-3) + 1e-4)];
+    let mut n = 0usize;
     let held = vehicle.hold_inputs(VOLTAGES, Vector3::from(CURRENT));
     let fmu = instance(&x);
     let derivatives: Vec<u32> = Derivative::ALL.iter().map(|d| vr(d.name())).collect();
@@ -143,10 +149,13 @@ fn benches(c: &mut Criterion) {
         b.iter(|| unsafe { (a.get_derivatives)(fmu, black_box(dx.as_mut_ptr()), NX) })
     });
     group.bench_function("set_states_get_derivatives", |b| {
-        // SAFETY: as above.
-        b.iter(|| unsafe {
-            (a.set_continuous_states)(fmu, black_box(x.as_ptr()), NX);
-            (a.get_derivatives)(fmu, dx.as_mut_ptr(), NX)
+        b.iter(|| {
+            n += 1;
+            // SAFETY: as above.
+            unsafe {
+                (a.set_continuous_states)(fmu, black_box(points[n & 1].as_ptr()), NX);
+                (a.get_derivatives)(fmu, dx.as_mut_ptr(), NX)
+            }
         })
     });
     let one = 1.0f64;
@@ -173,8 +182,9 @@ fn benches(c: &mut Criterion) {
     assert!(jacobian.iter().flatten().any(|&v| v != 0.0));
     group.bench_function("jacobian_16_calls_new_point", |b| {
         b.iter(|| {
+            n += 1;
             // SAFETY: as above.
-            unsafe { (a.set_continuous_states)(fmu, black_box(x.as_ptr()), NX) };
+            unsafe { (a.set_continuous_states)(fmu, black_box(points[n & 1].as_ptr()), NX) };
             full_jacobian(black_box(&mut jacobian));
         })
     });
@@ -184,22 +194,39 @@ fn benches(c: &mut Criterion) {
     let seed = [1.0f64; NX];
     let mut sum = [0.0f64; NX];
     group.bench_function("directional_16_knowns_new_point", |b| {
-        // SAFETY: as above.
-        b.iter(|| unsafe {
-            (a.set_continuous_states)(fmu, black_box(x.as_ptr()), NX);
-            (a.get_directional_derivative)(
-                fmu,
-                derivatives.as_ptr(),
-                NX,
-                states.as_ptr(),
-                NX,
-                black_box(seed.as_ptr()),
-                sum.as_mut_ptr(),
-            )
+        b.iter(|| {
+            n += 1;
+            // SAFETY: as above.
+            unsafe {
+                (a.set_continuous_states)(fmu, black_box(points[n & 1].as_ptr()), NX);
+                (a.get_directional_derivative)(
+                    fmu,
+                    derivatives.as_ptr(),
+                    NX,
+                    states.as_ptr(),
+                    NX,
+                    black_box(seed.as_ptr()),
+                    sum.as_mut_ptr(),
+                )
+            }
         })
     });
     group.finish();
-    // The seeded call is the sum of the columns.
+    // The seeded call is the sum of the columns, at the same point.
+    // SAFETY: `fmu` is live; the arrays hold NX elements.
+    unsafe {
+        (a.set_continuous_states)(fmu, x.as_ptr(), NX);
+        full_jacobian(&mut jacobian);
+        (a.get_directional_derivative)(
+            fmu,
+            derivatives.as_ptr(),
+            NX,
+            states.as_ptr(),
+            NX,
+            seed.as_ptr(),
+            sum.as_mut_ptr(),
+        );
+    }
     for (r, total) in sum.iter().enumerate() {
         let by_columns: f64 = jacobian.iter().map(|col| col[r]).sum();
         assert!((total - by_columns).abs() <= 1e-9 * (1.0 + by_columns.abs()));

@@ -245,7 +245,7 @@ def bench_executables() -> dict[str, Path]:
     log("building the bench executables")
     res = sh(["cargo", "bench", "--no-run", "--message-format=json",
               "--bench", "rhs", "--bench", "fmi", "--bench", "model_exchange",
-              "--bench", "frontier", "--bench", "scale"],
+              "--bench", "entry_points", "--bench", "frontier", "--bench", "scale"],
              capture_output=True, text=True)
     exes = {}
     for line in res.stdout.splitlines():
@@ -281,7 +281,7 @@ def criterion_results(since: float | None, bases: list[Path] | None = None) -> d
 def run_criterion(quick: bool) -> float:
     warm, meas = ("0.5", "1") if quick else ("1", "3")
     t0 = time.time()
-    for b in ("rhs", "fmi", "model_exchange"):
+    for b in ("rhs", "fmi", "model_exchange", "entry_points"):
         sh(["cargo", "bench", "--bench", b, "--", "--warm-up-time", warm,
             "--measurement-time", meas, "--noplot"])
     return t0
@@ -709,6 +709,125 @@ def plot_frontier(frontier: dict, rule: dict, path: Path) -> None:
 # Report
 # ---------------------------------------------------------------------------
 
+# ---------------------------------------------------------------------------
+# Every entry point against its bound (benches/entry_points.rs, issue 23)
+# ---------------------------------------------------------------------------
+
+# The FMUs of benches/entry_points.rs and their communication steps [ms].
+ENTRY_FMUS = [("plant", (10, 20)), ("sensors", (20,)), ("nav", (20,)),
+              ("controller", (20,)), ("tether", (20,))]
+# Goals of issue 23: the bound each entry point is measured against.
+ME_GOAL = 1.3        # SetContinuousStates + GetDerivatives, in bare ME right-hand sides
+JACOBIAN_GOAL = 8.0  # full 16x16 state Jacobian, in bare ME right-hand sides
+FD_RHS = 17          # forward differences: the point and one per state
+SMALL_STEP_GOAL_NS = 200.0  # sensors and navigation DoStep(20 ms)
+FMI3_GOAL = 1.05     # fmi3DoStep / fmi2DoStep on the same binary
+
+
+def entry_points_section(c: dict) -> list[str]:
+    """The table of every entry point: bound, measured figure (fastest sample,
+    median), ratio, verdict; then before/after when target/baseline was measured."""
+    L = []
+    w = L.append
+
+    def fast(name):
+        return c.get(name, {}).get("fastest", float("nan"))
+
+    def med(name):
+        return c.get(name, {}).get("median", float("nan"))
+
+    def verdict(x, limit):
+        if not math.isfinite(x):
+            return "not measured"
+        return "met" if x <= limit else f"missed by {x / limit:.2f}×"
+
+    w("## Every entry point against its bound")
+    w("")
+    w("`cargo bench --bench entry_points` (criterion, 1 s warm-up, 3 s of samples): every "
+      "function is called through the C ABI of the built library, resolved by its C name with "
+      "libloading, FMI 2.0 and FMI 3.0 on the same binary. Model Exchange at the benchmark "
+      "state of `benches/model_exchange.rs`; a *new point* alternates between two states at "
+      "every call, so nothing computed at the previous call can be reused (what an integrator "
+      "sees); the *same point* sets the state unchanged. The bare right-hand side (RHS) is "
+      "`Vehicle::derivative_model_exchange` called in process, what `GetDerivatives` "
+      "evaluates. Ratios are of the fastest samples (the least disturbed estimate on this "
+      "shared machine), medians in brackets.")
+    w("")
+    rhs_f, rhs_m = fast("plant/rhs_derivative_model_exchange"), med("plant/rhs_derivative_model_exchange")
+    w(f"Bare ME right-hand side: **{fmt_ns(rhs_f)}** ({fmt_ns(rhs_m)}); "
+      f"`Vehicle::derivative` alone (no normalization of q, no norm term): "
+      f"{fmt_ns(fast('plant/rhs_derivative'))} ({fmt_ns(med('plant/rhs_derivative'))}).")
+    w("")
+    w("| entry point | bound | measured, fastest (median) | ratio to the bound's unit | goal | verdict |")
+    w("|---|---|---:|---:|---:|---|")
+    for v in ("fmi2", "fmi3"):
+        n = v[-1]
+        rows = [
+            (f"plant/{v}_me_set_states_get_derivatives_new_point",
+             f"ME `fmi{n}SetContinuousStates` + `Get…Derivatives`, new point", "bare RHS", ME_GOAL),
+            (f"plant/{v}_me_set_states_get_derivatives_same_point",
+             f"ME `fmi{n}SetContinuousStates` + `Get…Derivatives`, same point (cached)", "bare RHS", ME_GOAL),
+            (f"plant/{v}_me_jacobian_16_calls_new_point",
+             f"16×16 state Jacobian by 16 `fmi{n}GetDirectionalDerivative` (one state seeded each) "
+             "+ `SetContinuousStates`, new point", "RHS", JACOBIAN_GOAL),
+            (f"plant/{v}_me_jacobian_one_column_new_point",
+             "one column (16 unknowns, 1 known) + `SetContinuousStates`, new point", "RHS", None),
+            (f"plant/{v}_me_jacobian_all_knowns_new_point",
+             "one call, 16 unknowns × 16 knowns + `SetContinuousStates`, new point", "RHS", None),
+            (f"plant/{v}_me_jacobian_finite_differences",
+             f"the same Jacobian by forward differences: {FD_RHS} × (`SetContinuousStates` + "
+             "`Get…Derivatives`)", "RHS", None),
+        ]
+        for name, what, unit, goal in rows:
+            x = fast(name) / rhs_f
+            w(f"| `{name}`: {what} | {unit} = {fmt_ns(rhs_f)} | {fmt_ns(fast(name))} "
+              f"({fmt_ns(med(name))}) | {x:.2f} RHS | "
+              f"{'≤ ' + format(goal, 'g') + ' RHS' if goal else '—'} | "
+              f"{verdict(x, goal) if goal else '—'} |")
+        jac, fd = fast(f"plant/{v}_me_jacobian_16_calls_new_point"), fast(f"plant/{v}_me_jacobian_finite_differences")
+        w(f"| {v}: the directional-derivative Jacobian against finite differences | forward "
+          f"differences {fmt_ns(fd)} | {fmt_ns(jac)} | {jac / fd:.2f}× | < 1× | {verdict(jac / fd, 1.0)} |")
+    for label, steps in ENTRY_FMUS:
+        for ms in steps:
+            f2, f3 = f"{label}/fmi2_do_step_{ms}ms", f"{label}/fmi3_do_step_{ms}ms"
+            what = {"nav": " (the five sample counters set as the sensors advance them, then the step)"}.get(label, "")
+            if label in ("sensors", "nav"):
+                for name in (f2, f3):
+                    w(f"| `{name}`{what} | {fmt_ns(SMALL_STEP_GOAL_NS)} | {fmt_ns(fast(name))} "
+                      f"({fmt_ns(med(name))}) | {fast(name) / SMALL_STEP_GOAL_NS:.2f}× | "
+                      f"≤ {fmt_ns(SMALL_STEP_GOAL_NS)} | {verdict(fast(name), SMALL_STEP_GOAL_NS)} |")
+            elif label != "plant" or ms == 10:
+                w(f"| `{f2}` | — | {fmt_ns(fast(f2))} ({fmt_ns(med(f2))}) | — | — | — |")
+            x = fast(f3) / fast(f2)
+            w(f"| `{f3}` against `{f2}` (same binary, same work) | fmi2 {fmt_ns(fast(f2))} | "
+              f"{fmt_ns(fast(f3))} ({fmt_ns(med(f3))}) | {x:.3f}× | ≤ {FMI3_GOAL:g}× | "
+              f"{verdict(x, FMI3_GOAL)} |")
+    w("")
+    before = sorted(k[len("before/"):] for k in c if k.startswith("before/"))
+    if before:
+        w("**Before and after, in this run**: the same benchmarks on the libraries in "
+          "`target/baseline/` (`make bench-baseline`, built from the commit named there) and on "
+          "the current build, side by side; fastest samples (medians).")
+        w("")
+        base = (TARGET / "baseline" / "COMMIT")
+        if base.exists():
+            w(f"Baseline: commit `{base.read_text().strip()}`.")
+            w("")
+        w("| benchmark | before | after | after ÷ before |")
+        w("|---|---:|---:|---:|")
+        for name in before:
+            b, a = fast("before/" + name), fast(name)
+            w(f"| `{name}` | {fmt_ns(b)} ({fmt_ns(med('before/' + name))}) | {fmt_ns(a)} "
+              f"({fmt_ns(med(name))}) | {a / b:.3f} |")
+        w("")
+        b10, a10 = fast("before/plant/fmi2_do_step_10ms"), fast("plant/fmi2_do_step_10ms")
+        if math.isfinite(b10) and math.isfinite(a10):
+            w(f"No regression of the plant's `fmi2DoStep(10 ms)`: {fmt_ns(a10)} against "
+              f"{fmt_ns(b10)} before ({a10 / b10:.3f}×; goal ≤ 1, within the noise of a few %).")
+            w("")
+    return L
+
+
 def write_report(ctx: dict) -> str:
     c = ctx["criterion"]
     cpu = ctx["cpu"]
@@ -788,6 +907,8 @@ def write_report(ctx: dict) -> str:
       f"{verdict(step10, 1000.0)} |")
     w("")
 
+    L.extend(entry_points_section(c))
+
     # --- criterion table
     w("## 1. Micro-benchmarks (criterion)")
     w("")
@@ -829,14 +950,9 @@ def write_report(ctx: dict) -> str:
         med, ci, fast = crit_cell(name)
         w(f"| `{name}` | {what} | {fast} | {med} | {ci} |")
     w("")
-    me_rhs, me_get = fastest("model_exchange/rhs_derivative"), fastest("model_exchange/get_derivatives")
-    me_jac = fastest("model_exchange/jacobian_16_calls_new_point")
-    if all(math.isfinite(v) for v in (me_rhs, me_get, me_jac)):
-        w(f"Model Exchange (fastest samples of one run): `fmi2GetDerivatives` / bare "
-          f"`Vehicle::derivative` = {me_get / me_rhs:.2f}× (target ≤ 1.5×); a full 16×16 "
-          f"Jacobian by 16 directional-derivative calls at a new point: {fmt_ns(me_jac)} "
-          "(target < 2 µs).")
-        w("")
+    w("The Model Exchange and directional-derivative rows are judged against their bounds in "
+      "the section *Every entry point against its bound* above.")
+    w("")
     s1, s10, s100 = (fastest("fmi/do_step_1ms"), step10_f, fastest("fmi/do_step_100ms"))
     if all(math.isfinite(v) for v in (s1, s10, s100)):
         per_sub = (s100 - s10) / 18.0
