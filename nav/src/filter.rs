@@ -105,8 +105,11 @@ fn euler_rates_of((sf, cf): (f64, f64), (st, ct): (f64, f64), omega: Vec3) -> Ve
 /// ω = T(Θ)⁻¹ Θ̇: the body rates of Euler-angle rates (the inverse of
 /// [`euler_rates`], defined at every attitude).
 pub fn body_rates(phi: f64, theta: f64, euler: Vec3) -> Vec3 {
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
+    body_rates_of(phi.sin_cos(), theta.sin_cos(), euler)
+}
+
+/// [`body_rates`] from the (sine, cosine) pairs of φ and θ.
+fn body_rates_of((sf, cf): (f64, f64), (st, ct): (f64, f64), euler: Vec3) -> Vec3 {
     [
         euler[0] - st * euler[2],
         cf * euler[1] + ct * sf * euler[2],
@@ -143,15 +146,30 @@ pub fn velocity_at_origin(dvl: Vec3, omega: Vec3, r_dvl: Vec3) -> Vec3 {
 
 /// The CO's depth of a pressure-sensor depth, z = d − (R(Θ) r_p)_d.
 pub fn depth_at_origin(pressure_depth: f64, attitude: Vec3, r_p: Vec3) -> f64 {
-    pressure_depth - body_to_ned(attitude[0], attitude[1], attitude[2], r_p)[2]
+    depth_at_origin_of(
+        pressure_depth,
+        &rotation(attitude[0], attitude[1], attitude[2]),
+        r_p,
+    )
+}
+
+/// [`depth_at_origin`] with `R(Θ)` already formed.
+fn depth_at_origin_of(pressure_depth: f64, rot: &Mat3, r_p: Vec3) -> f64 {
+    pressure_depth - mat_vec(rot, r_p)[2]
 }
 
 /// The CO's NED position of a USBL fix, η₁ = p_usbl − R(Θ) r_usbl.
 pub fn position_at_origin(usbl: Vec3, attitude: Vec3, r_usbl: Vec3) -> Vec3 {
-    sub(
+    position_at_origin_of(
         usbl,
-        body_to_ned(attitude[0], attitude[1], attitude[2], r_usbl),
+        &rotation(attitude[0], attitude[1], attitude[2]),
+        r_usbl,
     )
+}
+
+/// [`position_at_origin`] with `R(Θ)` already formed.
+fn position_at_origin_of(usbl: Vec3, rot: &Mat3, r_usbl: Vec3) -> Vec3 {
+    sub(usbl, mat_vec(rot, r_usbl))
 }
 
 /// The discrete gain of a first-order correction with time constant `tau`
@@ -420,9 +438,45 @@ pub struct Estimate {
 }
 
 /// The navigation filter.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub struct Navigator {
     state: NavState,
+    /// The sines and cosines of the attitude angles last used.
+    trig: Trig,
+}
+
+/// Two filters are equal when their states are: the [`Trig`] memo never
+/// changes a result.
+impl PartialEq for Navigator {
+    fn eq(&self, other: &Navigator) -> bool {
+        self.state == other.state
+    }
+}
+
+/// A memo of `sin_cos` of each attitude angle, keyed by the angle's bits:
+/// the step after a propagation starts at the attitude it ended at, and the
+/// corrections change only some angles, so most angles' sines and cosines
+/// are those already computed. It is not part of the filter's state (a
+/// restored filter starts without it) and never changes a result.
+#[derive(Clone, Copy, Debug, Default)]
+struct Trig {
+    /// `to_bits` of φ, θ, ψ of the pairs below (`None`: not computed).
+    bits: [Option<u64>; 3],
+    /// `(sin, cos)` of φ, θ, ψ.
+    pairs: [(f64, f64); 3],
+}
+
+impl Trig {
+    /// `(sin, cos)` of each of `angles`, computed for those not memoized.
+    fn of(&mut self, angles: Vec3) -> [(f64, f64); 3] {
+        for ((bits, pair), a) in self.bits.iter_mut().zip(&mut self.pairs).zip(angles) {
+            if *bits != Some(a.to_bits()) {
+                *pair = a.sin_cos();
+                *bits = Some(a.to_bits());
+            }
+        }
+        self.pairs
+    }
 }
 
 impl Navigator {
@@ -478,7 +532,10 @@ impl Navigator {
             s.position[0] = p[0];
             s.position[1] = p[1];
         }
-        Navigator { state: s }
+        Navigator {
+            state: s,
+            trig: Trig::default(),
+        }
     }
 
     /// The filter's state.
@@ -488,7 +545,10 @@ impl Navigator {
 
     /// A filter with this state (checked by [`NavState::from_values`]).
     pub fn from_state(state: NavState) -> Navigator {
-        Navigator { state }
+        Navigator {
+            state,
+            trig: Trig::default(),
+        }
     }
 
     /// The body rates: gyro minus the estimated bias.
@@ -546,13 +606,13 @@ impl Navigator {
     fn correct_attitude(&mut self, settings: &Settings, e: Vec3, a: Vec3, bias_rate: Vec3) {
         let s = &mut self.state;
         if settings.tau_bias > 0.0 {
-            let [phi, theta, _] = s.attitude;
+            let [sc_phi, sc_theta, _] = self.trig.of(s.attitude);
             let scaled = [
                 e[0] * bias_rate[0],
                 e[1] * bias_rate[1],
                 e[2] * bias_rate[2],
             ];
-            s.gyro_bias = sub(s.gyro_bias, body_rates(phi, theta, scaled));
+            s.gyro_bias = sub(s.gyro_bias, body_rates_of(sc_phi, sc_theta, scaled));
         }
         s.attitude[0] = wrap_angle(s.attitude[0] + a[0] * e[0]);
         s.attitude[1] = (s.attitude[1] + a[1] * e[1]).clamp(-PITCH_LIMIT, PITCH_LIMIT);
@@ -617,11 +677,14 @@ impl Navigator {
             self.correct_heading(settings, samples, since);
         }
         if self.take_sample(Sensor::Pressure, counts, t).is_some() {
-            let z_m = depth_at_origin(samples.pressure_depth, self.state.attitude, m.pressure);
+            let [f, th, p] = self.trig.of(self.state.attitude);
+            let z_m =
+                depth_at_origin_of(samples.pressure_depth, &rotation_of(f, th, p), m.pressure);
             self.state.position[2] += settings.depth_gain * (z_m - self.state.position[2]);
         }
         if self.take_sample(Sensor::Usbl, counts, t).is_some() {
-            let p = position_at_origin(samples.usbl, self.state.attitude, m.usbl);
+            let [f, th, ps] = self.trig.of(self.state.attitude);
+            let p = position_at_origin_of(samples.usbl, &rotation_of(f, th, ps), m.usbl);
             for (x, x_m) in self.state.position.iter_mut().zip(p).take(2) {
                 *x += settings.usbl_gain * (x_m - *x);
             }
@@ -634,17 +697,18 @@ impl Navigator {
         let omega = self.rates(samples);
         let s = &mut self.state;
         let [phi, theta, psi] = s.attitude;
-        // R(Θ̂) and T(Θ̂) share the sines and cosines of φ̂ and θ̂.
-        let (sc_phi, sc_theta) = (phi.sin_cos(), theta.sin_cos());
-        let before = mat_vec(&rotation_of(sc_phi, sc_theta, psi.sin_cos()), s.velocity);
+        // R(Θ̂) and T(Θ̂) share the sines and cosines of φ̂ and θ̂ (memoized:
+        // the corrections and the next step start from them).
+        let [sc_phi, sc_theta, sc_psi] = self.trig.of(s.attitude);
+        let before = mat_vec(&rotation_of(sc_phi, sc_theta, sc_psi), s.velocity);
         let rates = euler_rates_of(sc_phi, sc_theta, omega);
         s.attitude = [
             wrap_angle(phi + dt * rates[0]),
             (theta + dt * rates[1]).clamp(-PITCH_LIMIT, PITCH_LIMIT),
             wrap_angle(psi + dt * rates[2]),
         ];
-        let [phi, theta, psi] = s.attitude;
-        let after = body_to_ned(phi, theta, psi, s.velocity);
+        let [f, th, ps] = self.trig.of(s.attitude);
+        let after = mat_vec(&rotation_of(f, th, ps), s.velocity);
         for ((x, b), a) in s.position.iter_mut().zip(before).zip(after) {
             *x += 0.5 * dt * (b + a);
         }
@@ -668,6 +732,52 @@ fn bias_step(since: f64, tau: f64, tau_bias: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bits of every value of a filter state.
+    fn state_bits(s: &NavState) -> Vec<u64> {
+        s.to_values().iter().map(|v| v.to_bits()).collect()
+    }
+
+    #[test]
+    fn the_trig_memo_never_changes_a_result() {
+        // A turning, pitching vehicle whose heading crosses ±π; every
+        // sensor at its own rate. One filter keeps its memo, the other is
+        // rebuilt from its state (without a memo) before every step: the
+        // states must stay equal bit for bit.
+        let settings = Settings::default();
+        let samples = |k: u32| {
+            let t = f64::from(k) * 0.02;
+            Samples {
+                pressure_depth: 2.0 + 0.1 * t.sin(),
+                gyro: [0.05 * (0.3 * t).cos(), -0.04, 0.6],
+                accel: [0.3 * t.sin(), 0.5, -9.7],
+                compass_heading: 3.1 + 0.6 * t,
+                dvl: [0.4, 0.05 * t.cos(), 0.01],
+                usbl: [1.0 + t, 2.0, 2.0],
+            }
+        };
+        let mut kept = Navigator::new(&settings, &Pose::default(), &samples(0), [1; 5], 0.0, true);
+        let mut fresh = kept;
+        let mut counts = [1i32; 5];
+        for k in 1..600u32 {
+            for (c, every) in counts.iter_mut().zip([5, 1, 5, 10, 50]) {
+                if k % every == 0 {
+                    *c += 1;
+                }
+            }
+            let t = f64::from(k) * 0.02;
+            kept.step(&settings, &samples(k), &counts, t, 0.02);
+            fresh = Navigator::from_state(*fresh.state());
+            fresh.step(&settings, &samples(k), &counts, t, 0.02);
+            assert_eq!(
+                state_bits(kept.state()),
+                state_bits(fresh.state()),
+                "step {k}"
+            );
+        }
+        // The heading wrapped: the memo saw angles of both signs.
+        assert!(kept.state().attitude[2] < 0.0);
+    }
 
     #[test]
     fn euler_rates_and_body_rates_are_inverse() {
