@@ -665,7 +665,8 @@ impl Plant {
         for (_, block) in missing.iter().filter(|(m, _)| *m) {
             v.linearize_block(x, voltages, &held, *block, &mut cache.lin);
             let lin = &cache.lin;
-            let finite = |m: &[f64]| m.iter().all(|v| v.is_finite());
+            // No early exit: a branch-free pass the compiler vectorizes.
+            let finite = |m: &[f64]| !m.iter().fold(false, |any, v| any | !v.is_finite());
             match block {
                 Block::States => cache.finite.states = finite(lin.a.as_slice()),
                 Block::Inputs => cache.finite.inputs = finite(lin.b.as_slice()),
