@@ -822,8 +822,11 @@ def entry_points_section(c: dict) -> list[str]:
         w("")
         b10, a10 = fast("before/plant/fmi2_do_step_10ms"), fast("plant/fmi2_do_step_10ms")
         if math.isfinite(b10) and math.isfinite(a10):
-            w(f"No regression of the plant's `fmi2DoStep(10 ms)`: {fmt_ns(a10)} against "
-              f"{fmt_ns(b10)} before ({a10 / b10:.3f}×; goal ≤ 1, within the noise of a few %).")
+            b20, a20 = fast("before/plant/fmi2_do_step_20ms"), fast("plant/fmi2_do_step_20ms")
+            w(f"No regression of the plant's `fmi2DoStep(10 ms)` (goal: after ÷ before ≤ 1): "
+              f"{fmt_ns(a10)} against {fmt_ns(b10)} before, {a10 / b10:.3f}×: "
+              f"{'met' if a10 <= b10 else 'not met in this run'}; the 20 ms step in the same "
+              f"run: {a20 / b20:.3f}×.")
             w("")
     return L
 
