@@ -6,7 +6,7 @@
 use crate::physics::integrator::{SubstepError, MAX_SUBSTEPS};
 use crate::physics::model_exchange::Linearization;
 use crate::physics::vehicle::{StateVector, StepError, STATE_BOUND, STATE_LEN};
-use crate::plant::{Plant, Snapshot, DEFAULT_TOLERANCE, SNAPSHOT_VALUES};
+use crate::plant::{Blocks, Plant, Snapshot, DEFAULT_TOLERANCE, SNAPSHOT_VALUES};
 use crate::variables::{
     Derivative, Input, IntParam, Output, RealVar, Signal, StrParam, GUID, MODEL_IDENTIFIER,
     STATE_VALUE_REFERENCES,
@@ -150,7 +150,11 @@ impl Model for Plant {
     }
 
     fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
-        let state = StateVector::from_iterator(x.iter().copied());
+        // The layer checked the length; a short slice would leave zeros.
+        let mut state = StateVector::zeros();
+        for (s, v) in state.iter_mut().zip(x) {
+            *s = *v;
+        }
         Plant::set_continuous_states(self, &state)
     }
 
@@ -174,15 +178,118 @@ impl Model for Plant {
 
     const DIRECTIONAL_DERIVATIVES: bool = true;
 
+    /// Only checks that they can be computed: each block of the Jacobians
+    /// is computed when a call first reads it (a state Jacobian needs `A`
+    /// alone), then read from the cache until the point changes.
     fn linearize(&mut self) -> Result<(), String> {
-        self.linearization().map(|_| ())
+        self.can_linearize()
     }
 
     fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
-        let lin = self.cached_linearization().ok_or_else(|| {
-            "the partial derivatives were not computed (linearize first)".to_string()
-        })?;
-        partial(lin, unknown, known)
+        let needed = blocks_read(slot(&UNKNOWN_ROW, unknown), slot(&KNOWN_COLUMN, known));
+        self.with_jacobians(needed, |lin, _| partial(lin, unknown, known))?
+    }
+
+    /// The value references resolved once into rows and columns of
+    /// `[A B; C D]`, the blocks they read computed (once per point), then the
+    /// entries read by index: no call per entry, and a finiteness check per
+    /// entry only in a block that has a non-finite one.
+    fn partial_derivatives(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        visit: &mut dyn FnMut(usize, usize, f64),
+    ) -> Result<(), String> {
+        let mut rows = [0u8; RESOLVED_LEN];
+        let mut columns = [0u8; RESOLVED_LEN];
+        let (Some(rows), Some(columns)) = (
+            resolve(unknowns, &UNKNOWN_ROW, &mut rows),
+            resolve(knowns, &KNOWN_COLUMN, &mut columns),
+        ) else {
+            // A reference that is refused, or more than RESOLVED_LEN of them.
+            return self.partial_derivatives_by_pair(unknowns, knowns, visit);
+        };
+        let state_row = rows.iter().any(|&r| usize::from(r) < STATE_LEN);
+        let output_row = rows.iter().any(|&r| usize::from(r) >= STATE_LEN);
+        let state_column = columns.iter().any(|&c| usize::from(c) < STATE_LEN);
+        let input_column = columns.iter().any(|&c| usize::from(c) >= STATE_LEN);
+        let needed = Blocks {
+            states: state_row && state_column,
+            inputs: state_row && input_column,
+            outputs: output_row && !columns.is_empty(),
+        };
+        self.with_jacobians(needed, |lin, finite| {
+            if finite.union(needed) != finite {
+                // Some entry may be non-finite: the first in row-major order
+                // is refused with its message.
+                for &u in unknowns {
+                    for &k in knowns {
+                        partial(lin, u, k)?;
+                    }
+                }
+            }
+            for (i, &r) in rows.iter().enumerate() {
+                for (j, &c) in columns.iter().enumerate() {
+                    visit(i, j, entry_at(lin, usize::from(r), usize::from(c)));
+                }
+            }
+            Ok(())
+        })?
+    }
+}
+
+impl Plant {
+    /// [`Model::partial_derivatives`] pair by pair (a refused reference, or
+    /// more references than fit the resolved tables).
+    fn partial_derivatives_by_pair(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        visit: &mut dyn FnMut(usize, usize, f64),
+    ) -> Result<(), String> {
+        for &u in unknowns {
+            for &k in knowns {
+                self.partial_derivative(u, k)?;
+            }
+        }
+        for (i, &u) in unknowns.iter().enumerate() {
+            for (j, &k) in knowns.iter().enumerate() {
+                visit(i, j, self.partial_derivative(u, k)?);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The most unknowns (knowns) one `GetDirectionalDerivative` resolves into
+/// rows (columns) on the stack; more go pair by pair.
+const RESOLVED_LEN: usize = 64;
+
+/// The rows (columns) of `vrs` in `table`, written into `out`; `None` if
+/// one is not in it or there are more than `out` holds.
+fn resolve<'a>(
+    vrs: &[u32],
+    table: &[u8; VR_TABLE_LEN],
+    out: &'a mut [u8; RESOLVED_LEN],
+) -> Option<&'a [u8]> {
+    let out = out.get_mut(..vrs.len())?;
+    for (slot_out, &vr) in out.iter_mut().zip(vrs) {
+        *slot_out = u8::try_from(slot(table, vr)?).ok()?;
+    }
+    Some(out)
+}
+
+/// The blocks of the Jacobians the entry at `row`, `column` of `[A B; C D]`
+/// reads: `A` for a state derivative by a state, `B` by an input, `C`/`D`
+/// for an output (nothing for a reference that is neither: it is refused).
+fn blocks_read(row: Option<usize>, column: Option<usize>) -> Blocks {
+    let (Some(row), Some(column)) = (row, column) else {
+        return Blocks::default();
+    };
+    Blocks {
+        states: row < STATE_LEN && column < STATE_LEN,
+        inputs: row < STATE_LEN && column >= STATE_LEN,
+        outputs: row >= STATE_LEN,
     }
 }
 
@@ -232,35 +339,52 @@ const KNOWN_COLUMN: [u8; VR_TABLE_LEN] = {
     table
 };
 
-/// `∂unknown/∂known` from the plant's Jacobians, by value reference.
-fn partial(lin: &Linearization, unknown: u32, known: u32) -> Result<f64, String> {
-    let slot = |table: &[u8; VR_TABLE_LEN], vr: u32| {
-        usize::try_from(vr)
-            .ok()
-            .and_then(|i| table.get(i))
-            .and_then(|&k| usize::from(k).checked_sub(1))
-    };
-    let name = |vr: u32| RealVar::from_value_reference(vr).map_or("no Real variable", |v| v.name());
-    let Some(row) = slot(&UNKNOWN_ROW, unknown) else {
-        return Err(format!(
-            "value reference {unknown} ({}) is not an unknown of a directional derivative: those are the state derivatives der(...) and the outputs",
-            name(unknown)
-        ));
-    };
-    let Some(column) = slot(&KNOWN_COLUMN, known) else {
-        return Err(format!(
-            "value reference {known} ({}) is not a known of a directional derivative: those are the continuous states and the inputs",
-            name(known)
-        ));
-    };
-    let value = match (row.checked_sub(STATE_LEN), column.checked_sub(STATE_LEN)) {
+/// The row (column) of a value reference in `[A B; C D]` from
+/// [`UNKNOWN_ROW`] ([`KNOWN_COLUMN`]), if it is an unknown (a known).
+fn slot(table: &[u8; VR_TABLE_LEN], vr: u32) -> Option<usize> {
+    usize::try_from(vr)
+        .ok()
+        .and_then(|i| table.get(i))
+        .and_then(|&k| usize::from(k).checked_sub(1))
+}
+
+/// The entry of `[A B; C D]` at the unknown's row and the known's column
+/// (NaN for a reference that is neither: the callers check them first).
+fn entry(lin: &Linearization, unknown: u32, known: u32) -> f64 {
+    match (slot(&UNKNOWN_ROW, unknown), slot(&KNOWN_COLUMN, known)) {
+        (Some(row), Some(column)) => entry_at(lin, row, column),
+        _ => f64::NAN,
+    }
+}
+
+/// The entry of `[A B; C D]` at `row`, `column` (NaN outside).
+fn entry_at(lin: &Linearization, row: usize, column: usize) -> f64 {
+    match (row.checked_sub(STATE_LEN), column.checked_sub(STATE_LEN)) {
         (None, None) => lin.a.get((row, column)),
         (None, Some(c)) => lin.b.get((row, c)),
         (Some(r), None) => lin.c.get((r, column)),
         (Some(r), Some(c)) => lin.d.get((r, c)),
     }
     .copied()
-    .unwrap_or(0.0);
+    .unwrap_or(f64::NAN)
+}
+
+/// `∂unknown/∂known` from the plant's Jacobians, by value reference.
+fn partial(lin: &Linearization, unknown: u32, known: u32) -> Result<f64, String> {
+    let name = |vr: u32| RealVar::from_value_reference(vr).map_or("no Real variable", |v| v.name());
+    if slot(&UNKNOWN_ROW, unknown).is_none() {
+        return Err(format!(
+            "value reference {unknown} ({}) is not an unknown of a directional derivative: those are the state derivatives der(...) and the outputs",
+            name(unknown)
+        ));
+    }
+    if slot(&KNOWN_COLUMN, known).is_none() {
+        return Err(format!(
+            "value reference {known} ({}) is not a known of a directional derivative: those are the continuous states and the inputs",
+            name(known)
+        ));
+    }
+    let value = entry(lin, unknown, known);
     if value.is_finite() {
         Ok(value)
     } else {
