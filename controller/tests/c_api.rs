@@ -36,36 +36,6 @@ fn assert_error(fmu: &Fmu, parts: &[&str]) {
     );
 }
 
-/// The instance is in state Error after a refusal: the next step is
-/// refused naming the state, changing nothing.
-fn assert_in_error_state(fmu: &Fmu) {
-    let before = fmu
-        .fingerprint()
-        .expect("fmi2GetFMUstate works in state Error");
-    let seen = fmu.importer.entries().len();
-    assert_eq!(fmu.step(0.0, 0.02), ERROR, "a step in state Error");
-    let new = &fmu.importer.entries()[seen..];
-    assert!(
-        new.iter().any(|e| e.status == ERROR
-            && e.message
-                .contains("fmi2DoStep must not be called in state Error")),
-        "the step was not refused for state Error: {new:#?}"
-    );
-    assert_eq!(
-        fmu.fingerprint(),
-        Some(before),
-        "a refused step changed the instance"
-    );
-}
-
-/// Everything an FMU state of the controller records except the envelope
-/// (header with the calling-sequence state, checksum): what a refusal must
-/// leave unchanged even though it moves the instance to state Error.
-fn body(fingerprint: &[u8]) -> &[u8] {
-    const HEADER: usize = 20;
-    &fingerprint[HEADER..fingerprint.len() - 4]
-}
-
 fn value(fmu: &Fmu, name: &str) -> f64 {
     let (status, v) = fmu.get(&[vr(name)]);
     assert_eq!(status, OK, "fmi2GetReal({name})");
@@ -185,7 +155,7 @@ fn causality_and_variability_are_enforced_after_initialization() {
         );
         if !settable {
             assert_error(&fmu, &[&v.name]);
-            assert_in_error_state(&fmu);
+            fmu.assert_in_error_state();
             assert_eq!(fmu.set_state(initialized), OK, "{}", v.name);
         }
     }
@@ -202,17 +172,17 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         &fmu,
         &["fmi2DoStep", "the instance is now in state Error", "Reset"],
     );
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     // fmi2Reset goes back to Instantiated.
     assert_eq!(fmu.reset(), OK);
     let (status, _) = fmu.get(&[vr("u1")]);
     assert_eq!(status, ERROR);
     assert_error(&fmu, &["fmi2GetReal", "Instantiated"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.reset(), OK);
     assert_eq!(fmu.exit(), ERROR);
     assert_error(&fmu, &["fmi2ExitInitializationMode", "Instantiated"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.reset(), OK);
     fmu.initialize();
     let mut initialized = null_mut();
@@ -220,7 +190,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
     fmu.importer.clear();
     assert_eq!(fmu.setup(0.0, None), ERROR);
     assert_error(&fmu, &["fmi2SetupExperiment"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
 
     let api = api();
@@ -247,7 +217,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         assert_eq!((api.get_real)(fmu.c, null(), 1, &mut v), ERROR);
     }
     assert_error(&fmu, &["fmi2GetReal", "NULL"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
     fmu.importer.clear();
     // SAFETY: as above.
@@ -255,7 +225,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
     }
     assert_error(&fmu, &["fmi2SetReal", "NULL"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
     // SAFETY: no element is read or written.
     unsafe {
@@ -275,7 +245,7 @@ fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged
     assert_eq!(fmu.set(&[vr("z_ref"), 9999], &[2.0, 1.0]), ERROR);
     assert_error(&fmu, &["fmi2SetReal", "9999"]);
     assert_eq!(value(&fmu, "z_ref"), 0.0, "a refused call set z_ref");
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     let kp_z = value(&fmu, "Kp_z");
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         for name in ["psi", "Kp_z"] {
@@ -286,7 +256,7 @@ fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged
             if bad.is_nan() {
                 assert_error(&fmu, &["fmi2SetReal", name, "NaN"]);
             }
-            assert_in_error_state(&fmu);
+            fmu.assert_in_error_state();
         }
     }
     assert_eq!(value(&fmu, "psi"), 0.0);
@@ -296,7 +266,7 @@ fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged
     // SAFETY: `flag` is writable; the vr is the argument under test.
     let status = unsafe { (api().get_boolean)(fmu.c, &vr("x"), 1, &mut flag) };
     assert_eq!(status, ERROR, "there are no Boolean variables");
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
@@ -314,7 +284,7 @@ fn invalid_gains_are_refused_naming_the_parameter() {
         ],
     );
     assert_eq!(value(&fmu, "Kp_z"), start("Kp_z"));
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
 
     // In its range but invalid (u_max = 0): refused at
     // fmi2ExitInitializationMode, fixable.
@@ -326,7 +296,7 @@ fn invalid_gains_are_refused_naming_the_parameter() {
     assert_eq!(fmu.get_state(&mut entered), OK);
     assert_eq!(fmu.exit(), ERROR);
     assert_error(&fmu, &["fmi2ExitInitializationMode", "u_max"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     // Back in initialization mode with the state saved there, fixable.
     assert_eq!(fmu.set_state(entered), OK);
     assert_eq!(value(&fmu, "u_max"), 0.0);
@@ -347,7 +317,7 @@ fn invalid_gains_are_refused_naming_the_parameter() {
         after, before,
         "a refused change of two gains applied one of them"
     );
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
     assert_eq!(fmu.free_state(&mut initialized), OK);
     assert_eq!(fmu.set(&vrs(&names), &[3.0, 10.0]), OK);
@@ -378,7 +348,7 @@ fn bad_guidance_settings_are_refused_at_initialization_naming_the_problem() {
         assert_eq!(fmu.get_state(&mut entered), OK);
         assert_eq!(fmu.exit(), ERROR, "{parts:?}");
         assert_error(&fmu, parts);
-        assert_in_error_state(&fmu);
+        fmu.assert_in_error_state();
         // Fixable in initialization mode, restored with fmi2SetFMUstate.
         assert_eq!(fmu.set_state(entered), OK, "{parts:?}");
         assert_eq!(fmu.set_int(vr("guidance"), 1), OK);
@@ -399,7 +369,7 @@ fn bad_guidance_settings_are_refused_at_initialization_naming_the_problem() {
         ],
     );
     assert_eq!(fmu.get_int(vr("guidance")), (OK, 0));
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.reset(), OK);
     assert_eq!(fmu.set_int(vr("guidance"), 1), OK);
     assert_eq!(fmu.set_str(vr("waypoints"), Some(&cstr("1,0,1"))), OK);
@@ -561,12 +531,12 @@ fn corrupt_or_foreign_fmu_states_are_refused() {
         .fingerprint()
         .expect("fmi2GetFMUstate works in state Error");
     assert_eq!(
-        body(&now),
-        body(&fingerprint),
+        state_body(&now),
+        state_body(&fingerprint),
         "a refusal changed the instance"
     );
     assert_ne!(now, fingerprint, "the calling-sequence state is Error");
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(
         fmu.serialize(state),
         Some(good),

@@ -61,36 +61,6 @@ fn assert_error(fmu: &Fmu, parts: &[&str]) {
     );
 }
 
-/// The instance is in state Error after a refusal: the next step is
-/// refused naming the state, changing nothing.
-fn assert_in_error_state(fmu: &Fmu) {
-    let before = fmu
-        .fingerprint()
-        .expect("fmi2GetFMUstate works in state Error");
-    let seen = fmu.importer.entries().len();
-    assert_eq!(fmu.step(0.0, 0.02), ERROR, "a step in state Error");
-    let new = &fmu.importer.entries()[seen..];
-    assert!(
-        new.iter().any(|e| e.status == ERROR
-            && e.message
-                .contains("fmi2DoStep must not be called in state Error")),
-        "the step was not refused for state Error: {new:#?}"
-    );
-    assert_eq!(
-        fmu.fingerprint(),
-        Some(before),
-        "a refused step changed the instance"
-    );
-}
-
-/// Everything an FMU state of the filter records except the envelope
-/// (header with the calling-sequence state, checksum): what a refusal must
-/// leave unchanged even though it moves the instance to state Error.
-fn body(fingerprint: &[u8]) -> &[u8] {
-    const HEADER: usize = 20;
-    &fingerprint[HEADER..fingerprint.len() - 4]
-}
-
 fn value(fmu: &Fmu, name: &str) -> f64 {
     let (status, v) = fmu.get(&[vr(name)]);
     assert_eq!(status, OK, "fmi2GetReal({name})");
@@ -200,7 +170,7 @@ fn causality_and_variability_are_enforced_after_initialization() {
         );
         if !settable {
             assert_error(&fmu, &[&v.name]);
-            assert_in_error_state(&fmu);
+            fmu.assert_in_error_state();
             assert_eq!(fmu.set_state(initialized), OK, "{}", v.name);
         }
     }
@@ -217,13 +187,13 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         &fmu,
         &["fmi2DoStep", "the instance is now in state Error", "Reset"],
     );
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     // fmi2Reset goes back to Instantiated.
     assert_eq!(fmu.reset(), OK);
     fmu.importer.clear();
     assert_eq!(fmu.exit(), ERROR);
     assert_error(&fmu, &["fmi2ExitInitializationMode", "Instantiated"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.reset(), OK);
     fmu.initialize();
     let mut initialized = null_mut();
@@ -231,7 +201,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
     fmu.importer.clear();
     assert_eq!(fmu.setup(0.0, None), ERROR);
     assert_error(&fmu, &["fmi2SetupExperiment"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
 
     let api = api();
@@ -258,7 +228,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         assert_eq!((api.get_real)(fmu.c, null(), 1, &mut v), ERROR);
     }
     assert_error(&fmu, &["fmi2GetReal", "NULL"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
     fmu.importer.clear();
     // SAFETY: as above.
@@ -266,7 +236,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
     }
     assert_error(&fmu, &["fmi2SetReal", "NULL"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
     // SAFETY: no element is read or written.
     unsafe {
@@ -286,7 +256,7 @@ fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged
     assert_eq!(fmu.set(&[vr("gyro_z"), 9999], &[0.2, 1.0]), ERROR);
     assert_error(&fmu, &["fmi2SetReal", "9999"]);
     assert_eq!(value(&fmu, "gyro_z"), 0.0, "a refused call set gyro_z");
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         for name in ["compass_heading", "tau_tilt"] {
             assert_eq!(fmu.set_state(initialized), OK);
@@ -296,7 +266,7 @@ fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged
             if bad.is_nan() {
                 assert_error(&fmu, &["fmi2SetReal", name, "NaN"]);
             }
-            assert_in_error_state(&fmu);
+            fmu.assert_in_error_state();
         }
     }
     assert_eq!(value(&fmu, "compass_heading"), 0.0);
@@ -306,7 +276,7 @@ fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged
     // SAFETY: `flag` is writable; the vr is the argument under test.
     let status = unsafe { (api().get_boolean)(fmu.c, &vr("x"), 1, &mut flag) };
     assert_eq!(status, ERROR, "there are no Boolean variables");
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.free_state(&mut initialized), OK);
 }
 
@@ -326,7 +296,7 @@ fn bad_parameters_are_refused_at_initialization_naming_the_parameter() {
         let what = format!("{name} = {bad} is outside its range {range}");
         assert_error(&fmu, &["fmi2SetReal", &what, "the previous value is kept"]);
         assert_eq!(value(&fmu, name), start(name), "{name}");
-        assert_in_error_state(&fmu);
+        fmu.assert_in_error_state();
     }
     for name in ["accel_compensation", "init_from_sensors"] {
         let fmu = Fmu::new("flags");
@@ -337,7 +307,7 @@ fn bad_parameters_are_refused_at_initialization_naming_the_parameter() {
             &["fmi2SetInteger", &what, "the previous value is kept"],
         );
         assert_eq!(fmu.get_int(vr(name)), (OK, start(name) as i32), "{name}");
-        assert_in_error_state(&fmu);
+        fmu.assert_in_error_state();
     }
     // In range (or without one) but invalid: refused at
     // fmi2ExitInitializationMode.
@@ -357,7 +327,7 @@ fn bad_parameters_are_refused_at_initialization_naming_the_parameter() {
         assert_eq!(fmu.get_state(&mut entered), OK);
         assert_eq!(fmu.exit(), ERROR, "{name} = {bad}");
         assert_error(&fmu, &["fmi2ExitInitializationMode", name, why]);
-        assert_in_error_state(&fmu);
+        fmu.assert_in_error_state();
         // Fixable in initialization mode, restored with fmi2SetFMUstate.
         assert_eq!(fmu.set_state(entered), OK, "{name}");
         assert_eq!(value(&fmu, name), bad, "{name}");
@@ -379,7 +349,7 @@ fn a_bad_gain_after_initialization_is_refused_atomically() {
     assert_error(&fmu, &["fmi2SetReal", "usbl_gain"]);
     let after: Vec<f64> = names.iter().map(|n| value(&fmu, n)).collect();
     assert_eq!(after, before, "a refused change of two gains applied one");
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
     assert_eq!(fmu.free_state(&mut initialized), OK);
     assert_eq!(fmu.set(&vrs(&names), &[2.0, 0.3]), OK);
@@ -542,12 +512,12 @@ fn corrupt_or_foreign_fmu_states_are_refused() {
         .fingerprint()
         .expect("fmi2GetFMUstate works in state Error");
     assert_eq!(
-        body(&now),
-        body(&fingerprint),
+        state_body(&now),
+        state_body(&fingerprint),
         "a refusal changed the instance"
     );
     assert_ne!(now, fingerprint, "the calling-sequence state is Error");
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(
         fmu.serialize(state),
         Some(good),

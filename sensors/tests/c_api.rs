@@ -60,36 +60,6 @@ fn assert_error(fmu: &Fmu, parts: &[&str]) {
     );
 }
 
-/// The instance is in state Error after a refusal: the next step is
-/// refused naming the state, changing nothing.
-fn assert_in_error_state(fmu: &Fmu) {
-    let before = fmu
-        .fingerprint()
-        .expect("fmi2GetFMUstate works in state Error");
-    let seen = fmu.importer.entries().len();
-    assert_eq!(fmu.step(0.0, 0.02), ERROR, "a step in state Error");
-    let new = &fmu.importer.entries()[seen..];
-    assert!(
-        new.iter().any(|e| e.status == ERROR
-            && e.message
-                .contains("fmi2DoStep must not be called in state Error")),
-        "the step was not refused for state Error: {new:#?}"
-    );
-    assert_eq!(
-        fmu.fingerprint(),
-        Some(before),
-        "a refused step changed the instance"
-    );
-}
-
-/// Everything an FMU state of the sensors records except the envelope
-/// (header with the calling-sequence state, checksum): what a refusal must
-/// leave unchanged even though it moves the instance to state Error.
-fn body(fingerprint: &[u8]) -> &[u8] {
-    const HEADER: usize = 20;
-    &fingerprint[HEADER..fingerprint.len() - 4]
-}
-
 fn value(fmu: &Fmu, name: &str) -> f64 {
     let (status, v) = fmu.get(&[vr(name)]);
     assert_eq!(status, OK, "fmi2GetReal({name})");
@@ -171,7 +141,7 @@ fn the_model_description_and_the_binary_agree_on_every_variable() {
     }
     // The refused probes left the instance in state Error; the state saved
     // in initialization mode makes it usable again.
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(entered), OK);
     assert_eq!(fmu.free_state(&mut entered), OK);
     for name in INPUTS {
@@ -224,7 +194,7 @@ fn causality_and_variability_are_enforced_after_initialization() {
         );
         if !settable {
             assert_error(&fmu, &[&v.name]);
-            assert_in_error_state(&fmu);
+            fmu.assert_in_error_state();
             assert_eq!(fmu.set_state(initialized), OK, "{}", v.name);
         }
     }
@@ -241,13 +211,13 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         &fmu,
         &["fmi2DoStep", "the instance is now in state Error", "Reset"],
     );
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     // fmi2Reset goes back to Instantiated.
     assert_eq!(fmu.reset(), OK);
     fmu.importer.clear();
     assert_eq!(fmu.exit(), ERROR);
     assert_error(&fmu, &["fmi2ExitInitializationMode", "Instantiated"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.reset(), OK);
     fmu.initialize();
     let mut initialized = null_mut();
@@ -255,7 +225,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
     fmu.importer.clear();
     assert_eq!(fmu.setup(0.0, None), ERROR);
     assert_error(&fmu, &["fmi2SetupExperiment"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
     let api = api();
     let one = vr("x");
@@ -281,7 +251,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         assert_eq!((api.get_real)(fmu.c, null(), 1, &mut v), ERROR);
     }
     assert_error(&fmu, &["fmi2GetReal", "NULL"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
     fmu.importer.clear();
     // SAFETY: as above.
@@ -289,7 +259,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
     }
     assert_error(&fmu, &["fmi2SetReal", "NULL"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     // Usable again after fmi2SetFMUstate.
     assert_eq!(fmu.set_state(initialized), OK);
     assert_eq!(feed(&fmu, 0.0, 0.02, motion(0)), OK);
@@ -309,13 +279,13 @@ fn non_finite_values_and_bad_parameters_are_refused_naming_the_variable() {
         value(&fmu, "gyro_noise_density"),
         start("gyro_noise_density")
     );
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(entered), OK);
     fmu.importer.clear();
     assert_eq!(fmu.set(&[vr("psi")], &[f64::INFINITY]), ERROR);
     assert_error(&fmu, &["fmi2SetReal", "psi"]);
     assert_eq!(value(&fmu, "psi"), start("psi"));
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(entered), OK);
     // A negative period: refused at fmi2ExitInitializationMode, fixable.
     assert_eq!(fmu.set(&[vr("dvl_period")], &[-0.2]), OK);
@@ -330,7 +300,7 @@ fn non_finite_values_and_bad_parameters_are_refused_naming_the_variable() {
             "positive",
         ],
     );
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     // Back in initialization mode with the state saved there, fixable.
     assert_eq!(fmu.set_state(bad_period), OK);
     assert_eq!(value(&fmu, "dvl_period"), -0.2);
@@ -504,12 +474,12 @@ fn corrupt_or_forged_fmu_states_are_refused() {
         .fingerprint()
         .expect("fmi2GetFMUstate works in state Error");
     assert_eq!(
-        body(&now),
-        body(&fingerprint),
+        state_body(&now),
+        state_body(&fingerprint),
         "a refusal changed the instance"
     );
     assert_ne!(now, fingerprint, "the calling-sequence state is Error");
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(
         fmu.serialize(state),
         Some(good),

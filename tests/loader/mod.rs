@@ -970,15 +970,45 @@ impl Fmu {
 /// version, GUID tag, calling-sequence state) and before the 4-byte CRC.
 const SNAPSHOT_START: usize = 20;
 
+/// Everything a serialized FMU state records about the model, without the
+/// envelope (header with the calling-sequence state, checksum): what a
+/// refusal must leave unchanged even though it moves the instance to state
+/// Error.
+pub fn state_body(fingerprint: &[u8]) -> &[u8] {
+    let end = fingerprint.len().saturating_sub(4);
+    fingerprint.get(SNAPSHOT_START..end).unwrap_or(&[])
+}
+
 impl Fmu {
+    /// Asserts that a Co-Simulation instance is in state Error after a
+    /// refusal: the next `fmi2DoStep` is refused naming the state, and
+    /// changes nothing (the serialized FMU state is the same, byte for byte).
+    pub fn assert_in_error_state(&self) {
+        let before = self
+            .fingerprint()
+            .expect("fmi2GetFMUstate works in state Error");
+        let seen = self.importer.entries().len();
+        assert_eq!(self.step(0.0, 0.02), ERROR, "a step in state Error");
+        let new = &self.importer.entries()[seen..];
+        assert!(
+            new.iter().any(|e| e.status == ERROR
+                && e.message
+                    .contains("fmi2DoStep must not be called in state Error")),
+            "the step was not refused for state Error: {new:#?}"
+        );
+        assert_eq!(
+            self.fingerprint(),
+            Some(before),
+            "a refused step changed the instance"
+        );
+    }
+
     /// Everything an FMU state records about the model (parameters, inputs,
     /// start values, integrated state, time), without the calling-sequence
     /// state: the same before and after a refused call, which changes
     /// nothing but (possibly) that state. `fmi2GetFMUstate` is allowed in
     /// every state of a live instance, Error included.
     pub fn model_snapshot(&self) -> Option<Vec<u8>> {
-        let bytes = self.fingerprint()?;
-        let end = bytes.len().checked_sub(4)?;
-        bytes.get(SNAPSHOT_START..end).map(<[u8]>::to_vec)
+        self.fingerprint().map(|bytes| state_body(&bytes).to_vec())
     }
 }

@@ -35,36 +35,6 @@ fn assert_error(fmu: &Fmu, parts: &[&str]) {
     );
 }
 
-/// The instance is in state Error after a refusal: the next step is
-/// refused naming the state, changing nothing.
-fn assert_in_error_state(fmu: &Fmu) {
-    let before = fmu
-        .fingerprint()
-        .expect("fmi2GetFMUstate works in state Error");
-    let seen = fmu.importer.entries().len();
-    assert_eq!(fmu.step(0.0, 0.02), ERROR, "a step in state Error");
-    let new = &fmu.importer.entries()[seen..];
-    assert!(
-        new.iter().any(|e| e.status == ERROR
-            && e.message
-                .contains("fmi2DoStep must not be called in state Error")),
-        "the step was not refused for state Error: {new:#?}"
-    );
-    assert_eq!(
-        fmu.fingerprint(),
-        Some(before),
-        "a refused step changed the instance"
-    );
-}
-
-/// Everything an FMU state of the tether records except the envelope
-/// (header with the calling-sequence state, checksum): what a refusal must
-/// leave unchanged even though it moves the instance to state Error.
-fn body(fingerprint: &[u8]) -> &[u8] {
-    const HEADER: usize = 20;
-    &fingerprint[HEADER..fingerprint.len() - 4]
-}
-
 /// The declared `[min, max]` of `name` in the model description, as the
 /// layer's range message writes it.
 fn declared_range(name: &str) -> String {
@@ -214,7 +184,7 @@ fn causality_and_variability_are_enforced_after_initialization() {
         );
         if !settable {
             assert_error(&fmu, &[&v.name]);
-            assert_in_error_state(&fmu);
+            fmu.assert_in_error_state();
             assert_eq!(fmu.set_state(initialized), OK, "{}", v.name);
         }
     }
@@ -231,13 +201,13 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         &fmu,
         &["fmi2DoStep", "the instance is now in state Error", "Reset"],
     );
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     // fmi2Reset goes back to Instantiated.
     assert_eq!(fmu.reset(), OK);
     fmu.importer.clear();
     assert_eq!(fmu.exit(), ERROR);
     assert_error(&fmu, &["fmi2ExitInitializationMode", "Instantiated"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.reset(), OK);
     fmu.initialize();
     let mut initialized = null_mut();
@@ -245,7 +215,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
     fmu.importer.clear();
     assert_eq!(fmu.setup(0.0, None), ERROR);
     assert_error(&fmu, &["fmi2SetupExperiment"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
     let api = api();
     let one = vr("att_n");
@@ -271,7 +241,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         assert_eq!((api.get_real)(fmu.c, null(), 1, &mut v), ERROR);
     }
     assert_error(&fmu, &["fmi2GetReal", "NULL"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
     fmu.importer.clear();
     // SAFETY: as above.
@@ -279,7 +249,7 @@ fn calls_in_the_wrong_state_and_null_arguments_are_refused() {
         assert_eq!((api.set_real)(fmu.c, &one, 1, null()), ERROR);
     }
     assert_error(&fmu, &["fmi2SetReal", "NULL"]);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     // Usable again after fmi2SetFMUstate.
     assert_eq!(fmu.set_state(initialized), OK);
     assert_eq!(feed(&fmu, 0.0, 0), OK);
@@ -299,7 +269,7 @@ fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged
         0.0,
         "a refused call set current_n"
     );
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         assert_eq!(fmu.set_state(initialized), OK);
         fmu.importer.clear();
@@ -308,7 +278,7 @@ fn unknown_references_and_non_finite_values_are_refused_leaving_values_unchanged
         if bad.is_nan() {
             assert_error(&fmu, &["fmi2SetReal", "att_n", "NaN"]);
         }
-        assert_in_error_state(&fmu);
+        fmu.assert_in_error_state();
     }
     assert_eq!(value(&fmu, "att_n"), 12.0);
     assert_eq!(fmu.free_state(&mut initialized), OK);
@@ -338,7 +308,7 @@ fn bad_parameters_are_refused_at_initialization_naming_the_parameter() {
         );
         assert_error(&fmu, &["fmi2SetReal", &what, "the previous value is kept"]);
         assert_eq!(value(&fmu, name), start(name), "{name}");
-        assert_in_error_state(&fmu);
+        fmu.assert_in_error_state();
         // Usable again after fmi2Reset.
         assert_eq!(fmu.reset(), OK);
         fmu.initialize();
@@ -362,7 +332,7 @@ fn bad_parameters_are_refused_at_initialization_naming_the_parameter() {
             &["fmi2SetInteger", &what, "the previous value is kept"],
         );
         assert_eq!(fmu.get_int(vr(name)), (OK, start(name) as i32), "{name}");
-        assert_in_error_state(&fmu);
+        fmu.assert_in_error_state();
     }
     // In range but invalid: refused at fmi2ExitInitializationMode with the
     // model's message, fixable in initialization mode.
@@ -381,7 +351,7 @@ fn bad_parameters_are_refused_at_initialization_naming_the_parameter() {
             "mass_per_length = 0 must be positive",
         ],
     );
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(entered), OK);
     assert_eq!(value(&fmu, name), 0.0);
     assert_eq!(fmu.set(&[vr(name)], &[start(name)]), OK);
@@ -405,12 +375,12 @@ fn a_step_beyond_the_substep_limit_is_refused_and_set_fmu_state_makes_the_instan
         .fingerprint()
         .expect("fmi2GetFMUstate works in state Error");
     assert_eq!(
-        body(&now),
-        body(&fingerprint),
+        state_body(&now),
+        state_body(&fingerprint),
         "the refused step changed the instance"
     );
     assert_ne!(now, fingerprint, "the calling-sequence state is Error");
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(fmu.set_state(initialized), OK);
     assert_eq!(fmu.fingerprint(), Some(fingerprint));
     assert_eq!(fmu.time(), Some(0.0));
@@ -520,7 +490,7 @@ fn corrupt_or_truncated_fmu_states_are_refused() {
         assert_eq!(fmu.deserialize(&bad, &mut slot), ERROR, "byte {i} flipped");
     }
     assert_eq!(value(&fmu, "F_ext_n"), before);
-    assert_in_error_state(&fmu);
+    fmu.assert_in_error_state();
     assert_eq!(
         fmu.serialize(state),
         Some(good),
