@@ -27,6 +27,7 @@ rows=(
     "aarch64-unknown-linux-gnu aarch64-linux aarch64-linux-gnu-strip lib$package.so"
 )
 args=()
+skipped=()
 for row in "${rows[@]}"; do
     read -r target platform strip file <<<"$row"
     if [ "$target" = x86_64-unknown-linux-gnu ]; then
@@ -37,12 +38,12 @@ for row in "${rows[@]}"; do
         echo "ship: $package for $target built in $(( $(date +%s) - t0 )) s" >&2
         built="$target_dir/$target/release/$file"
     else
-        echo "ship: WARNING: no $platform binary in the $package FMU: the $target toolchain is" \
-            "missing; install it with: bash tools/cross/toolchain.sh install" >&2
         if [ "${CROSS_REQUIRED:-0}" = 1 ]; then
-            echo "ship: CROSS_REQUIRED=1: every platform is required" >&2
+            echo "ship: no $platform binary in the $package FMU: the $target toolchain is" \
+                "missing, and CROSS_REQUIRED=1 requires every platform" >&2
             exit 1
         fi
+        skipped+=("$platform")
         continue
     fi
     mkdir -p "$ship/$platform"
@@ -52,4 +53,7 @@ for row in "${rows[@]}"; do
     mv "$out.tmp" "$out"
     args+=("--lib" "$platform=$out")
 done
+if [ ${#skipped[@]} -gt 0 ]; then
+    echo "ship: $package without ${skipped[*]} (toolchain not installed; to add them: bash tools/cross/toolchain.sh install)" >&2
+fi
 echo "${args[@]}"
