@@ -445,7 +445,7 @@ pub struct Navigator {
     trig: Trig,
 }
 
-/// Two filters are equal when their states are: the [`Trig`] memo never
+/// Two filters are equal when their states are: the `Trig` memo never
 /// changes a result.
 impl PartialEq for Navigator {
     fn eq(&self, other: &Navigator) -> bool {
