@@ -207,7 +207,7 @@ impl Model for Plant {
             resolve(knowns, &KNOWN_COLUMN, &mut columns),
         ) else {
             // A reference that is refused, or more than RESOLVED_LEN of them.
-            return self.partial_derivatives_by_pair(unknowns, knowns, visit);
+            return fmi_export::partial_derivatives_by_pair(self, unknowns, knowns, visit);
         };
         let state_row = rows.iter().any(|&r| usize::from(r) < STATE_LEN);
         let output_row = rows.iter().any(|&r| usize::from(r) >= STATE_LEN);
@@ -235,29 +235,6 @@ impl Model for Plant {
             }
             Ok(())
         })?
-    }
-}
-
-impl Plant {
-    /// [`Model::partial_derivatives`] pair by pair (a refused reference, or
-    /// more references than fit the resolved tables).
-    fn partial_derivatives_by_pair(
-        &self,
-        unknowns: &[u32],
-        knowns: &[u32],
-        visit: &mut dyn FnMut(usize, usize, f64),
-    ) -> Result<(), String> {
-        for &u in unknowns {
-            for &k in knowns {
-                self.partial_derivative(u, k)?;
-            }
-        }
-        for (i, &u) in unknowns.iter().enumerate() {
-            for (j, &k) in knowns.iter().enumerate() {
-                visit(i, j, self.partial_derivative(u, k)?);
-            }
-        }
-        Ok(())
     }
 }
 

@@ -41,5 +41,5 @@ mod serialize;
 mod uri;
 
 pub use logger::LOG_CATEGORIES;
-pub use model::{Access, Model, StepFailure, VarType, Variable};
+pub use model::{partial_derivatives_by_pair, Access, Model, StepFailure, VarType, Variable};
 pub use uri::resource_file;

@@ -228,18 +228,31 @@ pub trait Model: Clone + Debug + Send + 'static {
         knowns: &[u32],
         visit: &mut dyn FnMut(usize, usize, f64),
     ) -> Result<(), String> {
-        for &u in unknowns {
-            for &k in knowns {
-                self.partial_derivative(u, k)?;
-            }
-        }
-        for (i, &u) in unknowns.iter().enumerate() {
-            for (j, &k) in knowns.iter().enumerate() {
-                visit(i, j, self.partial_derivative(u, k)?);
-            }
-        }
-        Ok(())
+        partial_derivatives_by_pair(self, unknowns, knowns, visit)
     }
+}
+
+/// [`Model::partial_derivatives`] from [`Model::partial_derivative`], pair
+/// by pair: every pair checked first, then visited in row-major order. The
+/// trait's default, and the fallback of a model that overrides it for the
+/// cases its fast path does not cover.
+pub fn partial_derivatives_by_pair<M: Model>(
+    model: &M,
+    unknowns: &[u32],
+    knowns: &[u32],
+    visit: &mut dyn FnMut(usize, usize, f64),
+) -> Result<(), String> {
+    for &u in unknowns {
+        for &k in knowns {
+            model.partial_derivative(u, k)?;
+        }
+    }
+    for (i, &u) in unknowns.iter().enumerate() {
+        for (j, &k) in knowns.iter().enumerate() {
+            visit(i, j, model.partial_derivative(u, k)?);
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
