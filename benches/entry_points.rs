@@ -21,9 +21,18 @@
 //!   derivatives as unknowns); `..._one_column_new_point` one such call;
 //!   `..._all_knowns_new_point` one call with all 16 states seeded;
 //!   `..._finite_differences` the same Jacobian by forward differences (17
-//!   `SetContinuousStates` + `GetDerivatives`);
+//!   `SetContinuousStates` + `GetDerivatives`); `..._one_column_same_point`
+//!   one column at an unchanged point: the fixed cost of a call, the
+//!   Jacobian read from the cache;
 //! - `plant/rhs_derivative_model_exchange`: the bare Model Exchange
-//!   right-hand side in process, the bound of the rows above.
+//!   right-hand side in process, the bound of the rows above, and
+//!   `plant/rhs_state_jacobian` the exact state Jacobian `A` in process
+//!   (what a new point costs a directional derivative before any entry is
+//!   read).
+//!
+//! `ENTRY_POINTS_LIBS` names the folder of the libraries (default
+//! `target/release`): `tools/bench.py` runs the Co-Simulation steps of the
+//! shipped Windows and aarch64 binaries through it under Wine and qemu.
 //!
 //! If `target/baseline/` holds libraries of another build (e.g. of the
 //! commit before a change: `make bench-baseline`), the same benchmarks run on
@@ -32,6 +41,7 @@
 //! must be built first (`make bench` builds them).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
+use amc_rov_iv::physics::model_exchange::Block;
 use amc_rov_iv::physics::vehicle::{StateVector, Vehicle};
 use amc_rov_iv::variables::{Derivative, OutputValues, Parameters, STATE_VALUE_REFERENCES};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -50,7 +60,8 @@ type Inst = *mut c_void;
 struct Fmu {
     /// Benchmark label.
     label: &'static str,
-    /// The library's file name (`lib<crate>.so`).
+    /// The crate's name: the library is `lib<crate>.so` on Linux,
+    /// `<crate>.dll` on Windows.
     library: &'static str,
     /// The crate's model description (GUID and value references).
     model_description: &'static str,
@@ -61,31 +72,31 @@ struct Fmu {
 const FMUS: [Fmu; 5] = [
     Fmu {
         label: "plant",
-        library: "libamc_rov_iv.so",
+        library: "amc_rov_iv",
         model_description: "modelDescription/modelDescription.xml",
         steps: &[0.01, 0.02],
     },
     Fmu {
         label: "sensors",
-        library: "libamc_rov_sensors.so",
+        library: "amc_rov_sensors",
         model_description: "sensors/modelDescription/modelDescription.xml",
         steps: &[0.02],
     },
     Fmu {
         label: "nav",
-        library: "libamc_rov_nav.so",
+        library: "amc_rov_nav",
         model_description: "nav/modelDescription/modelDescription.xml",
         steps: &[0.02],
     },
     Fmu {
         label: "controller",
-        library: "libamc_rov_pid.so",
+        library: "amc_rov_pid",
         model_description: "controller/modelDescription/modelDescription.xml",
         steps: &[0.02],
     },
     Fmu {
         label: "tether",
-        library: "libamc_rov_tether.so",
+        library: "amc_rov_tether",
         model_description: "tether/modelDescription/modelDescription.xml",
         steps: &[0.02],
     },
@@ -241,7 +252,12 @@ struct Loaded {
 }
 
 fn load(dir: &Path, fmu: &Fmu) -> Option<Loaded> {
-    let path = dir.join(fmu.library);
+    let path = dir.join(format!(
+        "{}{}{}",
+        std::env::consts::DLL_PREFIX,
+        fmu.library,
+        std::env::consts::DLL_SUFFIX
+    ));
     if !path.exists() {
         eprintln!("entry_points: {} not built, skipped", path.display());
         return None;
@@ -534,6 +550,18 @@ fn me_benches(c: &mut Criterion, prefix: &str, dir: &Path) {
         c.bench_function("plant/rhs_derivative", |b| {
             b.iter(|| black_box(&vehicle).derivative(black_box(&x), &held))
         });
+        let mut lin = vehicle.linearize(&x, [0.0; 3], &held);
+        c.bench_function("plant/rhs_state_jacobian", |b| {
+            b.iter(|| {
+                black_box(&vehicle).linearize_block(
+                    black_box(&x),
+                    [0.0; 3],
+                    &held,
+                    Block::States,
+                    &mut lin,
+                )
+            })
+        });
     }
     let derivatives: Vec<u32> = Derivative::ALL
         .iter()
@@ -598,6 +626,9 @@ fn me_benches(c: &mut Criterion, prefix: &str, dir: &Path) {
                 (me.directional)(inst, &derivatives, &states[7..8], &one, &mut column)
             })
         });
+        c.bench_function(&id("jacobian_one_column_same_point"), |b| {
+            b.iter(|| (me.directional)(inst, &derivatives, &states[7..8], &one, &mut column))
+        });
         let seed = [1.0; NX];
         c.bench_function(&id("jacobian_all_knowns_new_point"), |b| {
             b.iter(|| {
@@ -638,7 +669,10 @@ fn me_benches(c: &mut Criterion, prefix: &str, dir: &Path) {
 }
 
 fn benches(c: &mut Criterion) {
-    let release = root().join("target").join("release");
+    // A cross run (tools/bench.py under Wine or qemu) names the shipped
+    // libraries of its platform; natively, the release build.
+    let release = std::env::var_os("ENTRY_POINTS_LIBS")
+        .map_or_else(|| root().join("target").join("release"), PathBuf::from);
     let baseline = root().join("target").join("baseline");
     me_benches(c, "", &release);
     if baseline.is_dir() {

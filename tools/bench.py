@@ -287,6 +287,83 @@ def run_criterion(quick: bool) -> float:
     return t0
 
 
+# The cross platforms whose shipped binaries `make fmu` left in target/ship/
+# (tools/cross/ship.sh): Rust target -> platform folder.
+CROSS_PLATFORMS = {"x86_64-pc-windows-gnu": "x86_64-windows",
+                   "aarch64-unknown-linux-gnu": "aarch64-linux"}
+CROSS_RUNNERS = {"x86_64-windows": "Wine", "aarch64-linux": "qemu user-mode emulation"}
+
+
+def run_cross_steps(quick: bool) -> dict:
+    """The Co-Simulation steps of `benches/entry_points.rs` on the shipped
+    Windows and aarch64 binaries, the bench cross-compiled and run through
+    cargo's runner (Wine, qemu; .cargo/config.toml). Returns
+    {platform: {bench id: result}} for the platforms whose toolchain and
+    binaries are present; the others are named in the log with how to add them."""
+    warm, meas = ("0.5", "1") if quick else ("1", "2")
+    available = subprocess.run(["bash", "tools/cross/toolchain.sh", "available"], cwd=ROOT,
+                               capture_output=True, text=True).stdout.split()
+    out = {}
+    for target, platform in CROSS_PLATFORMS.items():
+        libs = TARGET / "ship" / platform
+        if target not in available or not libs.is_dir():
+            log(f"{platform}: not measured (toolchain or target/ship/{platform} missing: "
+                "`bash tools/cross/toolchain.sh install`, then `make fmu`)")
+            continue
+        home = OUT / "cross" / platform / "criterion"
+        shutil.rmtree(home, ignore_errors=True)
+        env = dict(os.environ, ENTRY_POINTS_LIBS=str(libs), CRITERION_HOME=str(home))
+        log(f"{platform}: the entry_points steps under {CROSS_RUNNERS[platform]}")
+        sh(["cargo", "bench", "--target", target, "--bench", "entry_points", "--", "do_step",
+            "--warm-up-time", warm, "--measurement-time", meas, "--noplot"], env=env)
+        out[platform] = criterion_results(None, [home])
+    return out
+
+
+def cross_section(c: dict, cross: dict) -> list[str]:
+    """The shipped Windows and aarch64 binaries' steps beside linux64's."""
+    L = []
+    w = L.append
+    w("## The Windows and aarch64 binaries")
+    w("")
+    if not cross:
+        w("Not measured in this run: the cross toolchains are not installed "
+          "(`bash tools/cross/toolchain.sh install`, then `make fmu bench`).")
+        w("")
+        return L
+    w("The Co-Simulation steps of `benches/entry_points.rs` on the binaries the FMUs ship "
+      "(`target/ship/<platform>/`), the bench cross-compiled and run through cargo's runner, "
+      "beside the linux64 library of the table above. **Relative figures only**: Wine runs "
+      "the Windows binary's x86-64 code directly, so its ratio is the Windows build and Wine's "
+      "runtime, a fair estimate of Windows; qemu translates every aarch64 instruction, so its "
+      "ratio measures the emulator, not an ARM machine. Fastest samples.")
+    w("")
+    plats = [p for p in CROSS_PLATFORMS.values() if p in cross]
+    w("| benchmark | linux64 | " + " | ".join(
+        f"{p} ({CROSS_RUNNERS[p].split()[0]}) | ÷ linux64" for p in plats) + " |")
+    w("|---|---:|" + "---:|---:|" * len(plats))
+    names = sorted(n for n in cross[plats[0]] if "/fmi" in n)
+    for name in names:
+        base = c.get(name, {}).get("fastest", float("nan"))
+        cells = []
+        for p in plats:
+            x = cross[p].get(name, {}).get("fastest", float("nan"))
+            cells.append(f"{fmt_ns(x)} | {x / base:.2f}×")
+        w(f"| `{name}` | {fmt_ns(base)} | " + " | ".join(cells) + " |")
+    w("")
+    for p in plats:
+        ratios = []
+        for name in names:
+            if "/fmi3_" in name:
+                f2 = cross[p].get(name.replace("/fmi3_", "/fmi2_"), {}).get("fastest")
+                f3 = cross[p][name]["fastest"]
+                if f2:
+                    ratios.append(f"{name.split('/')[0]} {f3 / f2:.3f}×")
+        w(f"fmi3DoStep ÷ fmi2DoStep on {p}: " + ", ".join(ratios) + ".")
+        w("")
+    return L
+
+
 NATIVE = OUT / "native"  # target dir of the -C target-cpu=native comparison build
 
 
@@ -724,6 +801,41 @@ SMALL_STEP_GOAL_NS = 200.0  # sensors and navigation DoStep(20 ms)
 FMI3_GOAL = 1.05     # fmi3DoStep / fmi2DoStep on the same binary
 
 
+def limits_paragraph(fast, rhs: float) -> list[str]:
+    """Where the Model Exchange goals are missed: what the measured parts of
+    the call add up to, and which part the goal would need to shrink."""
+    L = []
+    w = L.append
+    a_inproc = fast("plant/rhs_state_jacobian")
+    for v in ("fmi2", "fmi3"):
+        same = fast(f"plant/{v}_me_set_states_get_derivatives_same_point")
+        new = fast(f"plant/{v}_me_set_states_get_derivatives_new_point")
+        call = fast(f"plant/{v}_me_jacobian_one_column_same_point")
+        full = fast(f"plant/{v}_me_jacobian_16_calls_new_point")
+        if not all(math.isfinite(x) for x in (same, new, call, full, a_inproc, rhs)):
+            continue
+        w(f"*What the {v} figures are made of.* `SetContinuousStates` + `GetDerivatives` at an "
+          f"unchanged point computes nothing: its {fmt_ns(same)} is the fixed cost of the two C "
+          f"calls (entry guard, state-machine check, the 16 values copied in, checked finite and "
+          f"compared with the cached point, copied out, checked finite). At a new point the RHS "
+          f"is added: {fmt_ns(rhs)} + {fmt_ns(same)} = {fmt_ns(rhs + same)} predicted, "
+          f"{fmt_ns(new)} measured, {new / rhs:.2f} RHS. The goal of {ME_GOAL:g} RHS leaves "
+          f"{fmt_ns((ME_GOAL - 1) * rhs)} for both calls, {same / ((ME_GOAL - 1) * rhs):.1f}× less "
+          f"than they cost without any physics. The full Jacobian by 16 calls is one exact `A` "
+          f"({fmt_ns(a_inproc)} in process, {a_inproc / rhs:.1f} RHS) plus 16 calls that read it "
+          f"from the cache ({fmt_ns(call)} each, measured at an unchanged point) plus the "
+          f"`SetContinuousStates`: {fmt_ns(a_inproc)} + 16 × {fmt_ns(call)} = "
+          f"{fmt_ns(a_inproc + 16 * call)} predicted, {fmt_ns(full)} measured. Within "
+          f"{JACOBIAN_GOAL:g} RHS ({fmt_ns(JACOBIAN_GOAL * rhs)}) the 16 calls alone would have to "
+          f"cost {fmt_ns(JACOBIAN_GOAL * rhs / 16)} each, {call / (JACOBIAN_GOAL * rhs / 16):.1f}× "
+          f"less than a call that only copies 16 cached entries costs. FMI gives a directional "
+          f"derivative, J·seed, one vector per call, so a full matrix takes 16 calls whatever "
+          f"the FMU does; the goal would need a call's fixed cost cut to that figure, or a "
+          f"cheaper `A`.")
+        w("")
+    return L
+
+
 def entry_points_section(c: dict) -> list[str]:
     """The table of every entry point: bound, measured figure (fastest sample,
     median), ratio, verdict; then before/after when target/baseline was measured."""
@@ -772,6 +884,8 @@ def entry_points_section(c: dict) -> list[str]:
              "+ `SetContinuousStates`, new point", "RHS", JACOBIAN_GOAL),
             (f"plant/{v}_me_jacobian_one_column_new_point",
              "one column (16 unknowns, 1 known) + `SetContinuousStates`, new point", "RHS", None),
+            (f"plant/{v}_me_jacobian_one_column_same_point",
+             "one column at an unchanged point (the Jacobian read from the cache)", "RHS", None),
             (f"plant/{v}_me_jacobian_all_knowns_new_point",
              "one call, 16 unknowns × 16 knowns + `SetContinuousStates`, new point", "RHS", None),
             (f"plant/{v}_me_jacobian_finite_differences",
@@ -787,6 +901,11 @@ def entry_points_section(c: dict) -> list[str]:
         jac, fd = fast(f"plant/{v}_me_jacobian_16_calls_new_point"), fast(f"plant/{v}_me_jacobian_finite_differences")
         w(f"| {v}: the directional-derivative Jacobian against finite differences | forward "
           f"differences {fmt_ns(fd)} | {fmt_ns(jac)} | {jac / fd:.2f}× | < 1× | {verdict(jac / fd, 1.0)} |")
+    w("")
+    L.extend(limits_paragraph(fast, rhs_f))
+    w("")
+    w("| entry point | bound | measured, fastest (median) | ratio to the bound's unit | goal | verdict |")
+    w("|---|---|---:|---:|---:|---|")
     for label, steps in ENTRY_FMUS:
         for ms in steps:
             f2, f3 = f"{label}/fmi2_do_step_{ms}ms", f"{label}/fmi3_do_step_{ms}ms"
@@ -911,6 +1030,7 @@ def write_report(ctx: dict) -> str:
     w("")
 
     L.extend(entry_points_section(c))
+    L.extend(cross_section(c, ctx["cross"]))
 
     # --- criterion table
     w("## 1. Micro-benchmarks (criterion)")
@@ -1456,6 +1576,12 @@ def main() -> int:
     except (KeyError, subprocess.CalledProcessError) as e:
         log(f"callgrind skipped: {e}")
         ctx["callgrind"] = None
+
+    if args.reuse:
+        ctx["cross"] = {p: r for p in CROSS_PLATFORMS.values()
+                        if (r := criterion_results(None, [OUT / "cross" / p / "criterion"]))}
+    else:
+        ctx["cross"] = run_cross_steps(args.quick)
 
     log("Python side by side")
     ctx["python"] = python_side_by_side(fmu, so, args.quick)
