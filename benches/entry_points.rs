@@ -673,14 +673,18 @@ fn benches(c: &mut Criterion) {
     // libraries of its platform; natively, the release build.
     let release = std::env::var_os("ENTRY_POINTS_LIBS")
         .map_or_else(|| root().join("target").join("release"), PathBuf::from);
-    let baseline = root().join("target").join("baseline");
+    // The libraries of `make bench-baseline`, unless ENTRY_POINTS_NO_BASELINE
+    // asks for the current build alone (tools/bench.py's instruction counts,
+    // whose filters would also match `before/...`).
+    let baseline = Some(root().join("target").join("baseline"))
+        .filter(|d| d.is_dir() && std::env::var_os("ENTRY_POINTS_NO_BASELINE").is_none());
     me_benches(c, "", &release);
-    if baseline.is_dir() {
-        me_benches(c, "before/", &baseline);
+    if let Some(dir) = &baseline {
+        me_benches(c, "before/", dir);
     }
     cs_benches(c, "", &release);
-    if baseline.is_dir() {
-        cs_benches(c, "before/", &baseline);
+    if let Some(dir) = &baseline {
+        cs_benches(c, "before/", dir);
     }
 }
 

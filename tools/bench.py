@@ -320,6 +320,30 @@ def run_cross_steps(quick: bool) -> dict:
     return out
 
 
+def instructions_section(ir: dict) -> list[str]:
+    """FMI 3.0 against FMI 2.0 by instructions per step (callgrind)."""
+    L = []
+    w = L.append
+    if not ir:
+        return L
+    w("**FMI 3.0 against FMI 2.0 by instruction count**: the same steps counted by callgrind "
+      "(`valgrind --tool=callgrind` on the bench's own loop; instructions of `DoStep` and, for "
+      "the navigation filter, of the counters' `SetInteger`/`SetInt32`, per call). Counts do "
+      "not move with the load of this shared machine: where the timed ratio above misses "
+      f"{FMI3_GOAL:g}× but the counts agree, the difference is in the timing, not in the work.")
+    w("")
+    w("| FMU | fmi2 instructions per step | fmi3 | fmi3 ÷ fmi2 | within 5 % |")
+    w("|---|---:|---:|---:|---|")
+    for label, _ in ENTRY_FMUS:
+        r = ir.get(label, {})
+        if "fmi2" in r and "fmi3" in r:
+            x = r["fmi3"] / r["fmi2"]
+            w(f"| {label} | {r['fmi2']:,.0f} | {r['fmi3']:,.0f} | {x:.3f}× | "
+              f"{'yes' if x <= FMI3_GOAL else 'no'} |")
+    w("")
+    return L
+
+
 def cross_section(c: dict, cross: dict) -> list[str]:
     """The shipped Windows and aarch64 binaries' steps beside linux64's."""
     L = []
@@ -362,6 +386,61 @@ def cross_section(c: dict, cross: dict) -> list[str]:
         w(f"fmi3DoStep ÷ fmi2DoStep on {p}: " + ", ".join(ratios) + ".")
         w("")
     return L
+
+
+# The C functions of one Co-Simulation step per FMU and version, as
+# benches/entry_points.rs calls them (the navigation filter's counters first).
+STEP_CALLS = {"fmi2": ("fmi2SetInteger", "fmi2DoStep"), "fmi3": ("fmi3SetInt32", "fmi3DoStep")}
+
+
+def step_instructions(exe: Path) -> dict:
+    """Instructions per call of every FMU's DoStep (and, for the navigation
+    filter, the SetInteger/SetInt32 before it), FMI 2.0 and 3.0, counted by
+    callgrind in the entry_points bench's own loop: {label: {version: Ir}}.
+    Counts do not move with the machine's load, so they say whether a
+    timing difference between the versions is work or noise."""
+    out = {}
+    for label, steps in ENTRY_FMUS:
+        ms = steps[0]
+        for v, symbols in STEP_CALLS.items():
+            cg = OUT / f"callgrind.{label}.{v}.out"
+            try:
+                subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}",
+                                str(exe), "--bench", f"{label}/{v}_do_step_{ms}ms",
+                                "--profile-time", "1"],
+                               cwd=ROOT, check=True, capture_output=True,
+                               env=dict(os.environ, ENTRY_POINTS_NO_BASELINE="1"))
+                text = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--tree=caller",
+                                       str(cg)], check=True, capture_output=True,
+                                      text=True).stdout
+            except (OSError, subprocess.CalledProcessError) as e:
+                log(f"callgrind of {label} {v} skipped: {e}")
+                continue
+            total = 0.0
+            for sym in symbols:
+                total += per_call(text, sym) or 0.0
+            if total:
+                out.setdefault(label, {})[v] = total
+    return out
+
+
+def per_call(tree: str, symbol: str) -> float | None:
+    """Inclusive instructions per call of `symbol` from `callgrind_annotate
+    --tree=caller` output: its line (marked `*`) over the calls of the caller
+    lines (`< caller (Nx)`) of its block."""
+    callers = 0
+    for line in tree.splitlines():
+        if not line.strip():
+            callers = 0
+            continue
+        m = re.match(r"\s*[\d,]+ \([^)]*\)\s+<.*\(([\d,]+)x\)", line)
+        if m:
+            callers += int(m.group(1).replace(",", ""))
+            continue
+        m = re.match(r"\s*([\d,]+) \([^)]*\)\s+\*\s+\S*:" + re.escape(symbol) + r" ", line)
+        if m and callers:
+            return int(m.group(1).replace(",", "")) / callers
+    return None
 
 
 NATIVE = OUT / "native"  # target dir of the -C target-cpu=native comparison build
@@ -1030,6 +1109,7 @@ def write_report(ctx: dict) -> str:
     w("")
 
     L.extend(entry_points_section(c))
+    L.extend(instructions_section(ctx["step_ir"]))
     L.extend(cross_section(c, ctx["cross"]))
 
     # --- criterion table
@@ -1577,6 +1657,7 @@ def main() -> int:
         log(f"callgrind skipped: {e}")
         ctx["callgrind"] = None
 
+    ctx["step_ir"] = step_instructions(exes["entry_points"]) if "entry_points" in exes else {}
     if args.reuse:
         ctx["cross"] = {p: r for p in CROSS_PLATFORMS.values()
                         if (r := criterion_results(None, [OUT / "cross" / p / "criterion"]))}

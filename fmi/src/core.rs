@@ -179,10 +179,13 @@ impl<M: Model, S: MachineCode> Core<M, S> {
         }
     }
 
-    /// Logs the call (debug category `logCalls`) if enabled.
-    pub fn trace(&self, func: &str, args: impl FnOnce() -> String) {
+    /// Logs the call (debug category `logCalls`) if enabled. The name and
+    /// the arguments are only formed then: every entry point traces, and on
+    /// the usual path (logging off) this is one flag test.
+    pub fn trace(&self, func: impl FnOnce() -> &'static str, args: impl FnOnce() -> String) {
         if self.logger.debug_enabled(Category::Calls) {
-            self.logger.log(Status::Ok, &format!("{func}({})", args()));
+            self.logger
+                .log(Status::Ok, &format!("{}({})", func(), args()));
         }
     }
 

@@ -668,6 +668,6 @@ impl<M: Model> Instance<M> {
 
     /// Logs the call (debug category `logCalls`) if enabled.
     pub fn trace(&self, call: Call, args: impl FnOnce() -> String) {
-        self.core.trace(call.name(), args);
+        self.core.trace(|| call.name(), args);
     }
 }

@@ -112,10 +112,13 @@ unsafe fn array_mut<'a, T, M: Model>(
     unsafe { raw::slice_mut(ptr, n) }.map_err(|why| inst.refuse(call, &format!("{what} {why}")))
 }
 
-/// The importer's out-argument, or a logged refusal if it is NULL.
+/// The importer's out-argument, or a logged refusal if it is NULL. Inlined
+/// into every caller (`fmi3DoStep` has four): the NULL check is all that
+/// runs on the OK path, the refusal is out of line.
 ///
 /// # Safety
 /// A non-NULL `ptr` must be valid for writes during `'a`.
+#[inline(always)]
 unsafe fn out<'a, T, M: Model>(
     inst: &Instance<M>,
     call: Call,
@@ -125,8 +128,15 @@ unsafe fn out<'a, T, M: Model>(
     // SAFETY: NULL or valid for writes by this function's contract.
     match unsafe { ptr.as_mut() } {
         Some(r) => Ok(r),
-        None => Err(inst.refuse(call, &format!("{what} is NULL"))),
+        None => Err(null_out(inst, call, what)),
     }
+}
+
+/// The refusal of [`out`]: `what` is NULL.
+#[cold]
+#[inline(never)]
+fn null_out<M: Model>(inst: &Instance<M>, call: Call, what: &str) -> fmi3Status {
+    inst.refuse(call, &format!("{what} is NULL"))
 }
 
 /// `fmi3True` or `fmi3False`.

@@ -75,6 +75,8 @@ fn status<T>(result: Checked<T>, ok: impl FnOnce(T) -> fmi3Status) -> fmi3Status
 fn settable(mode: State) -> impl Fn(Variable) -> Result<(), String> {
     move |var| {
         match (var.access, mode) {
+        // First: setting inputs is the path of every communication step.
+        (Access::Input, _) => Ok(()),
         (Access::CalculatedOutput, _) => Err(format!(
             "{} is a calculated output and cannot be set",
             var.name
@@ -84,7 +86,6 @@ fn settable(mode: State) -> impl Fn(Variable) -> Result<(), String> {
             var.name
         )),
         (_, State::Instantiated | State::InitializationMode) => Ok(()),
-        (Access::Input, _) => Ok(()),
         (Access::TunableParameter, State::ContinuousTimeMode) => Err(format!(
             "tunable parameter {} cannot be set in ContinuousTimeMode (only inputs can); call fmi3EnterEventMode first",
             var.name
@@ -184,7 +185,7 @@ impl<M: Model> Instance<M> {
 
     /// Logs the call (debug category `logCalls`) if enabled.
     pub fn trace(&self, call: Call, args: impl FnOnce() -> String) {
-        self.core.trace(call.name(), args);
+        self.core.trace(|| call.name(), args);
     }
 
     /// `fmi3SetDebugLogging`.
@@ -272,17 +273,25 @@ impl<M: Model> Instance<M> {
     }
 
     /// Refuses `nValues` other than `nValueReferences` (all variables are scalars).
+    #[inline]
     fn check_scalars(&self, call: Call, n_vr: usize, n_values: usize) -> Checked<()> {
         if n_vr == n_values {
             Ok(())
         } else {
-            Err(self.core.refuse(
-                call.name(),
-                &format!(
-                    "nValues = {n_values} but nValueReferences = {n_vr}: every variable of this model is a scalar"
-                ),
-            ))
+            Err(self.not_scalars(call, n_vr, n_values))
         }
+    }
+
+    /// The refusal of [`Instance::check_scalars`], out of line.
+    #[cold]
+    #[inline(never)]
+    fn not_scalars(&self, call: Call, n_vr: usize, n_values: usize) -> Refused {
+        self.core.refuse(
+            call.name(),
+            &format!(
+                "nValues = {n_values} but nValueReferences = {n_vr}: every variable of this model is a scalar"
+            ),
+        )
     }
 
     /// `fmi3GetFloat64` (the FMI 2.0 Real variables, and `time`).
