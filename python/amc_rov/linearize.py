@@ -65,6 +65,9 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+# The inputs a trim is found at are the reference model's (one list).
+from amc_rov.reference_model import INPUT_NAMES
+
 __all__ = [
     "CASES",
     "INPUT_NAMES",
@@ -83,7 +86,6 @@ __all__ = [
 REPO = Path(__file__).resolve().parents[2]
 DEFAULT_FMU = REPO / "dist" / "amc_rov_iv.fmu"
 
-INPUT_NAMES: tuple[str, ...] = ("u1", "u2", "u3", "current_n", "current_e", "current_d")
 REDUCED_STATES: tuple[str, ...] = ("phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
                                    "T1", "T2", "T3")
 

@@ -84,8 +84,9 @@ from typing import Callable, Iterable, Mapping, Sequence
 import numpy as np
 from distributed.diagnostics.plugin import WorkerPlugin
 
-#: Inputs of the FMU that a scenario schedule may set.
-INPUT_NAMES: tuple[str, ...] = ("u1", "u2", "u3", "current_n", "current_e", "current_d")
+# Inputs of the FMU that a scenario schedule may set: the reference model's
+# (one list).
+from amc_rov.reference_model import INPUT_NAMES
 
 #: Percentiles of the trajectory envelope (columns ``p5`` ... ``p95``).
 PERCENTILES: tuple[int, ...] = (5, 25, 50, 75, 95)
