@@ -200,7 +200,11 @@ TETHER_FMU := dist/amc_rov_tether.fmu
 TETHER_SO  := target/release/libamc_rov_tether.so
 .PHONY: tether-cost
 
+# The tether's model description is generated (tools/tether_model_description.py,
+# its node count read from tether/src/line.rs); the script rewrites the file
+# only when its text changes, so an unchanged interface rebuilds nothing.
 $(TETHER_SO): FORCE
+	python3 tools/tether_model_description.py
 	cargo build --release -p amc_rov_tether --lib
 
 $(TETHER_FMU): $(TETHER_SO) FORCE

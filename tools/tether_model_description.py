@@ -1,15 +1,32 @@
 """Writes tether/modelDescription/modelDescription.xml, the tether FMU's
 model description: the fixed inputs, outputs and parameters plus one
-position triple per node for the largest line (MAX_SEGMENTS in
-tether/src/line.rs). Run it after changing the interface:
+position triple per node for the largest line (MAX_SEGMENTS, read from
+tether/src/line.rs: the node count is written once). `make fmu` runs it
+before building the tether; `--check` (run by `make test`) fails if the
+committed file is not what this script writes:
 
-    python3 tools/tether_model_description.py
+    python3 tools/tether_model_description.py [--check]
 """
+import os
+import re
+import sys
 from pathlib import Path
 from xml.sax.saxutils import escape
 
-MAX_SEGMENTS = 50  # tether/src/line.rs: MAX_SEGMENTS
-OUT = Path(__file__).resolve().parent.parent / "tether" / "modelDescription" / "modelDescription.xml"
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "tether" / "modelDescription" / "modelDescription.xml"
+
+
+def max_segments() -> int:
+    """`MAX_SEGMENTS` of tether/src/line.rs, the one place it is written."""
+    text = (ROOT / "tether" / "src" / "line.rs").read_text()
+    m = re.search(r"^pub const MAX_SEGMENTS: usize = (\d+);$", text, re.M)
+    if not m:
+        sys.exit("tether/src/line.rs: no `pub const MAX_SEGMENTS: usize = N;` line")
+    return int(m.group(1))
+
+
+MAX_SEGMENTS = max_segments()
 
 AXES = (("n", "North"), ("e", "East"), ("d", "Down"))
 
@@ -165,7 +182,14 @@ def main():
     for i in output_indices:
         w(f'      <Unknown index="{i}" dependencies=""/>')
     w("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>")
-    OUT.write_text("\n".join(out) + "\n")
+    text = "\n".join(out) + "\n"
+    if "--check" in sys.argv[1:]:
+        if OUT.read_text() != text:
+            sys.exit(f"{os.path.relpath(OUT, ROOT)} is not what tools/tether_model_description.py "
+                     "writes: run `make fmu` (or the script) and commit the result")
+        return
+    if not OUT.exists() or OUT.read_text() != text:
+        OUT.write_text(text)
 
 
 if __name__ == "__main__":
