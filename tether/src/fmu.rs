@@ -58,12 +58,12 @@ pub const PARAMETERS: [u32; 14] = [
 
 /// The default of `coupling`: continuous end paths with the cubic
 /// extrapolation (the measured winner, `docs/tether.md`, "Coupling").
-pub const COUPLING_DEFAULT: i32 = 2;
+pub const COUPLING_DEFAULT: i32 = crate::variables::start::coupling;
 
 /// The default of `force_output`: the instantaneous end force, the measured
 /// winner in the closed loop with the cubic end paths (`docs/tether.md`,
 /// "Coupling": the step mean and the held force chatter at 20 ms).
-pub const FORCE_OUTPUT_DEFAULT: i32 = 0;
+pub const FORCE_OUTPUT_DEFAULT: i32 = crate::variables::start::force_output;
 
 /// The value reference of the first node output, `node_0_n`; node `i`'s
 /// axis `k` (n, e, d) is `NODE_BASE + 3 i + k`.
@@ -91,32 +91,26 @@ pub struct TetherFmu {
     time: f64,
 }
 
-/// The start values of the Real parameters (the model description's).
-fn default_parameters() -> [f64; PARAMETERS.len()] {
-    let d = LineProperties::default();
-    [
-        d.length,
-        d.diameter,
-        d.mass_per_length,
-        d.ea,
-        d.damping,
-        d.cdn,
-        d.cdt,
-        d.can,
-        d.cat,
-        d.rho,
-        d.g,
-        100.0,
-        3.0e6,
-        3.0e5,
-    ]
+/// The model description's start values of the variables `vrs` (every
+/// input and parameter has one: the build's checks require it).
+const fn starts<const N: usize>(vrs: [u32; N]) -> [f64; N] {
+    let mut values = [f64::NAN; N];
+    let mut i = 0;
+    while i < N {
+        if let Some(v) = crate::variables::real_start(vrs[i]) {
+            values[i] = v;
+        }
+        i += 1;
+    }
+    values
 }
 
-/// The start values of the inputs: the vehicle end at (12, 0, 8) m, the top
-/// end fixed at the origin, no current.
-const DEFAULT_INPUTS: [f64; INPUTS.len()] = [
-    12.0, 0.0, 8.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-];
+/// The start values of the Real parameters (the model description's).
+const DEFAULT_PARAMETERS: [f64; PARAMETERS.len()] = starts(PARAMETERS);
+
+/// The start values of the inputs (the model description's: the vehicle
+/// end at (12, 0, 8) m, the top end fixed at the origin, no current).
+const DEFAULT_INPUTS: [f64; INPUTS.len()] = starts(INPUTS);
 
 impl TetherFmu {
     /// The line properties the parameters give; `Err` names the parameter
@@ -244,9 +238,9 @@ impl Model for TetherFmu {
 
     fn new() -> TetherFmu {
         TetherFmu {
-            parameters: default_parameters(),
-            segments: 20,
-            seabed_contact: 0,
+            parameters: DEFAULT_PARAMETERS,
+            segments: crate::variables::start::segments,
+            seabed_contact: crate::variables::start::seabed_contact,
             coupling: COUPLING_DEFAULT,
             force_output: FORCE_OUTPUT_DEFAULT,
             inputs: DEFAULT_INPUTS,

@@ -116,20 +116,24 @@ impl Default for LineProperties {
     /// "neutrally buoyant"; with these two figures slightly buoyant in fresh
     /// water, −0.023 N/m), 20 m, in fresh water; EA, the coefficients and the
     /// damping are typical figures, see `docs/tether.md`.
+    /// The values are the model description's start values (generated
+    /// into [`crate::variables::start`]; the seabed is off, as
+    /// `seabed_contact`'s start says).
     fn default() -> Self {
+        use crate::variables::start;
         LineProperties {
-            length: 20.0,
-            diameter: 0.0076,
-            mass_per_length: 0.043,
-            ea: 5.0e4,
-            damping: -0.8,
-            cdn: 1.2,
-            cdt: 0.008,
-            can: 1.0,
-            cat: 0.0,
-            segments: 20,
-            rho: 1000.0,
-            g: 9.81,
+            length: start::length,
+            diameter: start::diameter,
+            mass_per_length: start::mass_per_length,
+            ea: start::EA,
+            damping: start::damping,
+            cdn: start::Cdn,
+            cdt: start::Cdt,
+            can: start::Can,
+            cat: start::Cat,
+            segments: start::segments.unsigned_abs() as usize,
+            rho: start::rho,
+            g: start::g,
             seabed: None,
         }
     }
