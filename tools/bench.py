@@ -382,7 +382,8 @@ def cross_section(c: dict, cross: dict) -> list[str]:
                 f2 = cross[p].get(name.replace("/fmi3_", "/fmi2_"), {}).get("fastest")
                 f3 = cross[p][name]["fastest"]
                 if f2:
-                    ratios.append(f"{name.split('/')[0]} {f3 / f2:.3f}×")
+                    fmu, step = name.split("/")[0], name.rsplit("_", 1)[-1]
+                    ratios.append(f"{fmu} ({step}) {f3 / f2:.3f}×")
         w(f"fmi3DoStep ÷ fmi2DoStep on {p}: " + ", ".join(ratios) + ".")
         w("")
     return L
